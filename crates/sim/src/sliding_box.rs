@@ -1,0 +1,85 @@
+//! A rigid box on the ramp, with the same ground collider and friction hook as the robot's
+//! world: the reference case that checks the static/dynamic friction model against the
+//! analytic solution of a block on an incline.
+
+use nalgebra::Vector3;
+use rapier3d::prelude::*;
+
+use crate::convert::{pose, to_na, to_rapier};
+use crate::friction::GroundFriction;
+use crate::ground::insert_ramp;
+use crate::ramp::Ramp;
+use crate::scenario::Scenario;
+
+/// A box of given mass and half-extents resting on the ramp surface.
+pub struct SlidingBox {
+    physics: PhysicsWorld,
+    friction: GroundFriction,
+    body: RigidBodyHandle,
+    ramp: Ramp,
+    start: Vector3<f64>,
+}
+
+impl SlidingBox {
+    /// A box of `mass` and `half_extents` (ramp frame: along, across, normal) placed on the
+    /// ramp of `scenario`, moving downhill at `speed` (m/s). The box counts as torso for the
+    /// friction model (mu_s / mu_d).
+    pub fn new(scenario: &Scenario, mass: f64, half_extents: Vector3<f64>, speed: f64) -> Self {
+        let ramp = Ramp::new(scenario.slope_rad(), scenario.config().ramp_length_m);
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = to_rapier(&Vector3::new(0.0, 0.0, -scenario.gravity()));
+        physics.integration_parameters.dt = scenario.time_step() as Real;
+        physics.integration_parameters.num_solver_iterations = scenario.config().substeps;
+        let ground = insert_ramp(&mut physics, &ramp);
+        let start = ramp.to_world(&Vector3::new(0.0, 0.0, half_extents.z));
+        let body = physics.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(pose(&start, &ramp.rotation()))
+                .linvel(to_rapier(&(ramp.downhill() * speed)))
+                .can_sleep(false)
+                .build(),
+        );
+        let volume = 8.0 * half_extents.x * half_extents.y * half_extents.z;
+        let collider = ColliderBuilder::cuboid(
+            half_extents.x as Real,
+            half_extents.y as Real,
+            half_extents.z as Real,
+        )
+        .density((mass / volume) as Real)
+        .build();
+        let collider = physics
+            .colliders
+            .insert_with_parent(collider, body, &mut physics.bodies);
+        let friction = GroundFriction {
+            ground,
+            torso: vec![collider],
+            mu_s: scenario.mu_s() as Real,
+            mu_d: scenario.mu_d() as Real,
+            foot: scenario.config().foot_friction as Real,
+            slip_threshold: scenario.config().slip_threshold_mps as Real,
+        };
+        Self {
+            physics,
+            friction,
+            body,
+            ramp,
+            start,
+        }
+    }
+
+    /// Advances by one time step.
+    pub fn step(&mut self) {
+        self.physics.step_with_events(&self.friction, &());
+    }
+
+    /// Displacement of the box centre along the downhill direction since the start, m.
+    pub fn distance_downhill(&self) -> f64 {
+        let p = to_na(self.physics.bodies[self.body].translation());
+        (p - self.start).dot(&self.ramp.downhill())
+    }
+
+    /// Velocity of the box along the downhill direction, m/s.
+    pub fn speed_downhill(&self) -> f64 {
+        to_na(self.physics.bodies[self.body].linvel()).dot(&self.ramp.downhill())
+    }
+}
