@@ -1,7 +1,12 @@
 //! Command-line interface definition and dispatch.
 
+use anyhow::Context;
 use clap::{Parser, Subcommand};
-use glissade_sim::{Leg, LegJoint, RobotModel, joint_name};
+use glissade_control::slide::SlideParams;
+use glissade_sim::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig, joint_name};
+
+use crate::run_record::{Mode, RunRecord};
+use crate::slide_run::run_slide;
 
 /// Walk or slide? Energy cost of quadruped locomotion on lunar slopes.
 #[derive(Debug, Parser)]
@@ -21,6 +26,34 @@ pub enum Command {
         #[arg(long)]
         urdf: Option<std::path::PathBuf>,
     },
+    /// Simulate one run and print its record.
+    Run(RunArgs),
+}
+
+/// Arguments of `glissade run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Locomotion mode.
+    #[arg(long, value_enum)]
+    pub mode: Mode,
+    /// Ramp inclination, degrees, in [0, 60).
+    #[arg(long)]
+    pub slope: f64,
+    /// Torso static friction coefficient (mu_d = 0.85 mu_s).
+    #[arg(long = "mu-s", default_value_t = 0.6)]
+    pub mu_s: f64,
+    /// Commanded forward speed, m/s.
+    #[arg(long, default_value_t = 0.2)]
+    pub speed: f64,
+    /// Gravity, m/s^2 (default lunar).
+    #[arg(long, default_value_t = glissade_sim::scenario::LUNAR_GRAVITY)]
+    pub gravity: f64,
+    /// Seed of the run's perturbation.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs a parsed command.
@@ -34,6 +67,59 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             print_model(&model);
             Ok(())
         }
+        Command::Run(args) => {
+            let record = simulate(&args)?;
+            if args.json {
+                println!("{}", serde_json::to_string(&record)?);
+            } else {
+                print_record(&record);
+            }
+            Ok(())
+        }
+    }
+}
+
+fn simulate(args: &RunArgs) -> anyhow::Result<RunRecord> {
+    let scenario = Scenario::new(ScenarioConfig {
+        slope_deg: args.slope,
+        gravity_mps2: args.gravity,
+        mu_s: args.mu_s,
+        seed: args.seed,
+        ..ScenarioConfig::default()
+    })?;
+    let model = RobotModel::aliengo().context("built-in robot model")?;
+    match args.mode {
+        Mode::Slide => {
+            let params = SlideParams {
+                speed_mps: args.speed,
+                ..SlideParams::default()
+            };
+            Ok(run_slide(&model, &scenario, params)?.record)
+        }
+    }
+}
+
+fn print_record(r: &RunRecord) {
+    let cot = r.cot.map_or("-".to_string(), |c| format!("{c:.4}"));
+    let rows = [
+        ("mode", format!("{:?}", r.mode).to_lowercase()),
+        ("slope", format!("{} deg", r.slope_deg)),
+        ("speed (commanded)", format!("{} m/s", r.speed_mps)),
+        ("mu_s / mu_d", format!("{} / {:.4}", r.mu_s, r.mu_d)),
+        ("gravity", format!("{} m/s^2", r.gravity_mps2)),
+        ("seed", r.seed.to_string()),
+        ("energy", format!("{:.4} J", r.energy_j)),
+        ("distance", format!("{:.4} m", r.distance_m)),
+        ("duration", format!("{:.3} s", r.duration_s)),
+        ("mean speed", format!("{:.4} m/s", r.mean_speed_mps)),
+        ("CoT", cot),
+        ("status", format!("{:?}", r.status).to_lowercase()),
+    ];
+    for (name, value) in rows {
+        println!("{name:<18} {value}");
+    }
+    if let Some(f) = &r.failure {
+        println!("{:<18} {f}", "failure");
     }
 }
 

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
     /// The file could not be read.
-    #[error("cannot read robot description `{path}`: {source}")]
+    #[error("cannot read robot description `{path}`")]
     Io {
         /// The file that was asked for.
         path: PathBuf,
