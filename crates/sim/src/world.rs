@@ -25,7 +25,7 @@ use crate::start_state::StartState;
 /// Why a world could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
-    /// The start state puts a joint outside its limits or is not finite.
+    /// The start state is not finite (joint angles outside the limits are clamped instead).
     #[error("start state: {0}")]
     BadStart(String),
     /// The robot description did not produce the expected rapier objects.
@@ -73,7 +73,7 @@ impl World {
         scenario: &Scenario,
         start: &StartState,
     ) -> Result<Self, WorldError> {
-        check_start(model, start)?;
+        check_start(start)?;
         let ramp = Ramp::new(scenario.slope_rad(), scenario.config().ramp_length_m);
         let mut physics = PhysicsWorld::new();
         let gravity = Vector3::new(0.0, 0.0, -scenario.gravity());
@@ -392,7 +392,7 @@ impl World {
     }
 }
 
-fn check_start(model: &RobotModel, start: &StartState) -> Result<(), WorldError> {
+fn check_start(start: &StartState) -> Result<(), WorldError> {
     let finite = start.base_position.iter().all(|v| v.is_finite())
         && start.base_velocity.iter().all(|v| v.is_finite())
         && start.base_orientation.coords.iter().all(|v| v.is_finite())
@@ -402,7 +402,6 @@ fn check_start(model: &RobotModel, start: &StartState) -> Result<(), WorldError>
             "every coordinate must be finite".into(),
         ));
     }
-    let _ = model;
     Ok(())
 }
 

@@ -34,6 +34,8 @@ pub struct SlideParams {
     /// that the knee, which only bends backwards, stays above the ramp while the trunk lies
     /// 0.116 m above it; a foot ahead of the hip puts the knee into the ground).
     pub home_forward_m: f64,
+    /// Front-foot home position outward of the thigh, m (default 0: under the thigh).
+    pub home_outward_m: f64,
     /// K_q of the front legs (HAA, HFE, KFE), N m/rad (default 40, 40, 40).
     pub front_stiffness: [f64; 3],
     /// D_q of the front legs, N m s/rad (default 1, 1, 1).
@@ -61,6 +63,7 @@ impl Default for SlideParams {
             reference_height_m: 0.085,
             home_smoothing: 0.005,
             home_forward_m: -0.13,
+            home_outward_m: 0.0,
             front_stiffness: [40.0; 3],
             front_damping: [1.0; 3],
             hind_home: [0.0, 2.6, -2.6],
