@@ -515,11 +515,3 @@ fn insert_robot(
         torso,
     })
 }
-
-/// Orientation of the trunk relative to the ramp frame.
-pub fn orientation_relative_to_ramp(
-    ramp: &Ramp,
-    orientation: &UnitQuaternion<f64>,
-) -> UnitQuaternion<f64> {
-    ramp.rotation().inverse() * orientation
-}

@@ -220,18 +220,21 @@ impl SlideController {
         let homes = FRONT.map(|leg| front_home(model.leg(leg), &params));
         let trajectories =
             std::array::from_fn(|i| FootTrajectory::new(traj_params, homes[i], homes[i]));
+        let start_feet: [Vector3<f64>; 2] =
+            std::array::from_fn(|i| homes[i] + trajectories[i].offset(0.0).0);
         let mut start_joints = [0.0; NUM_JOINTS];
         let mut q_ref = [[0.0; 3]; 2];
         for (i, leg) in FRONT.iter().enumerate() {
-            let start_foot = homes[i] + trajectories[i].offset(0.0).0;
-            let q = legs[i].inverse(&start_foot).map_err(|_| SlideParamsError {
-                field: "reference_height_m",
-                value: format!(
-                    "{} (with home_forward_m {})",
-                    params.reference_height_m, params.home_forward_m
-                ),
-                allowed: "a front-foot start position inside the leg's reach",
-            })?;
+            let q = legs[i]
+                .inverse(&start_feet[i])
+                .map_err(|_| SlideParamsError {
+                    field: "reference_height_m",
+                    value: format!(
+                        "{} (with home_forward_m {})",
+                        params.reference_height_m, params.home_forward_m
+                    ),
+                    allowed: "a front-foot start position inside the leg's reach",
+                })?;
             q_ref[i] = q;
             for j in LegJoint::ALL {
                 start_joints[leg.joint_index(j)] = q[j.index()];
@@ -242,8 +245,8 @@ impl SlideController {
                 start_joints[leg.joint_index(j)] = params.hind_home[j.index()];
             }
         }
-        let references = std::array::from_fn(|i| FootReference {
-            position: homes[i] + trajectories[i].offset(0.0).0,
+        let references = start_feet.map(|position| FootReference {
+            position,
             velocity: Vector3::zeros(),
         });
         Ok(Self {
