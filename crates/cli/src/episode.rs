@@ -13,6 +13,9 @@ use rand_distr::{Distribution, Normal};
 
 use crate::run_record::{Mode, RunRecord, RunStatus};
 
+/// A trunk tilted further than this from the ramp normal has fallen over, degrees.
+const FALL_TILT_DEG: f64 = 60.0;
+
 /// What a run must achieve, independent of the controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EpisodeSpec {
@@ -56,6 +59,30 @@ pub struct RunLog {
     pub qdot: Vec<[f64; NUM_JOINTS]>,
     /// Distance along the ramp since the window opened, m.
     pub distance: Vec<f64>,
+    /// Whether the belly shell (or trunk) touched the ramp at each time stamp.
+    pub belly_contact: Vec<bool>,
+    /// Angle between the trunk's up axis and the ramp normal at each time stamp, degrees.
+    pub tilt_deg: Vec<f64>,
+}
+
+impl RunLog {
+    fn push(&mut self, obs: &Observation, distance: f64, tilt_deg: f64) {
+        self.time.push(obs.time);
+        self.tau.push(obs.joints.tau);
+        self.qdot.push(obs.joints.qdot);
+        self.distance.push(distance);
+        self.belly_contact.push(obs.belly.in_contact);
+        self.tilt_deg.push(tilt_deg);
+    }
+}
+
+/// Angle between the trunk's up axis and the ramp normal, degrees.
+fn tilt_deg(obs: &Observation, world: &World) -> f64 {
+    let up = obs.base.orientation * Vector3::z();
+    up.dot(&world.ramp().normal())
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
 }
 
 /// A finished run: the record and the window's signals.
@@ -107,15 +134,11 @@ pub fn run_episode(
             failure = Some(reason);
             break;
         }
-        let up = obs.base.orientation * Vector3::z();
-        if up.dot(&world.ramp().normal()) < 0.5 {
+        let tilt = tilt_deg(&obs, &world);
+        if tilt > FALL_TILT_DEG {
             status = RunStatus::Fell;
             failure = Some(format!(
-                "trunk tilted {:.0} degrees from the ramp normal",
-                up.dot(&world.ramp().normal())
-                    .clamp(-1.0, 1.0)
-                    .acos()
-                    .to_degrees()
+                "trunk tilted {tilt:.0} degrees from the ramp normal"
             ));
             break;
         }
@@ -127,16 +150,10 @@ pub fn run_episode(
             let (t0, p0) = *window_start.get_or_insert((obs.time, obs.base.position));
             if log.time.is_empty() {
                 // The window opens at the state before the first measured step.
-                log.time.push(t0);
-                log.tau.push(obs.joints.tau);
-                log.qdot.push(obs.joints.qdot);
-                log.distance.push(0.0);
+                log.push(&obs, 0.0, tilt);
             }
             let d = (after.base.position - p0).dot(&world.ramp().downhill());
-            log.time.push(after.time);
-            log.tau.push(after.joints.tau);
-            log.qdot.push(after.joints.qdot);
-            log.distance.push(d);
+            log.push(&after, d, tilt_deg(&after, &world));
             if d >= spec.distance {
                 status = RunStatus::Ok;
                 break;

@@ -16,27 +16,30 @@ pub struct SlideParams {
     pub speed_mps: f64,
     /// Task servo rate f_s at which the trajectory is sampled, Hz (default 1000).
     pub servo_rate_hz: f64,
-    /// Step frequency f, Hz (default 1.0).
+    /// Step frequency f, Hz (default 1.5).
     pub step_frequency_hz: f64,
-    /// L_plus, s: forward x amplitude v L_plus while the foot is high (default 0.15).
+    /// L_plus, s: forward x amplitude v L_plus while the foot is high (default 0.3).
     pub forward_amplitude_s: f64,
-    /// L_swing, s: backward x amplitude v L_swing during the push (default 0.35).
+    /// L_swing, s: backward x amplitude v L_swing during the push (default 0.6).
     pub swing_length_s: f64,
     /// H_swing, s: z amplitude v H_swing about -z0 (default 0.25).
     pub swing_height_s: f64,
-    /// z0, m: reference foot height below the hip plane (default 0.085; the ramp is 0.0895 m
-    /// below the hips at the foot centre, so the foot presses in during the lower half).
+    /// z0, m: reference foot height below the hip plane (default 0.09; the ramp is 0.0895 m
+    /// below the hips at the foot centre, so the foot is on the ground for the lower half of
+    /// the cycle and presses in by up to v H_swing).
     pub reference_height_m: f64,
     /// a: first-order smoothing of the home position per servo sample (default 0.005, a time
     /// constant of 0.2 s at 1 kHz).
     pub home_smoothing: f64,
-    /// Front-foot home position ahead of the hip joint, m (default -0.13: behind the hip, so
-    /// that the knee, which only bends backwards, stays above the ramp while the trunk lies
-    /// 0.116 m above it; a foot ahead of the hip puts the knee into the ground).
+    /// Front-foot home position ahead of the hip joint, m (default -0.05, near the centre of
+    /// mass so that the pressing feet do not pitch the trunk up).
     pub home_forward_m: f64,
-    /// Front-foot home position outward of the thigh, m (default 0: under the thigh).
+    /// Front-foot home position outward of the thigh, m (default 0.15). The sprawl matters:
+    /// Aliengo's knee only bends backwards, and with the trunk 0.116 m above the ramp a foot
+    /// under the thigh puts the knee (or the calf) on the ground; abducting the leg about 55
+    /// degrees lifts the knee clear.
     pub home_outward_m: f64,
-    /// K_q of the front legs (HAA, HFE, KFE), N m/rad (default 40, 40, 40).
+    /// K_q of the front legs (HAA, HFE, KFE), N m/rad (default 60, 60, 60).
     pub front_stiffness: [f64; 3],
     /// D_q of the front legs, N m s/rad (default 1, 1, 1).
     pub front_damping: [f64; 3],
@@ -56,15 +59,15 @@ impl Default for SlideParams {
         Self {
             speed_mps: 0.2,
             servo_rate_hz: 1000.0,
-            step_frequency_hz: 1.0,
-            forward_amplitude_s: 0.15,
-            swing_length_s: 0.35,
+            step_frequency_hz: 1.5,
+            forward_amplitude_s: 0.3,
+            swing_length_s: 0.6,
             swing_height_s: 0.25,
-            reference_height_m: 0.085,
+            reference_height_m: 0.09,
             home_smoothing: 0.005,
-            home_forward_m: -0.13,
-            home_outward_m: 0.0,
-            front_stiffness: [40.0; 3],
+            home_forward_m: -0.05,
+            home_outward_m: 0.15,
+            front_stiffness: [60.0; 3],
             front_damping: [1.0; 3],
             hind_home: [0.0, 2.6, -2.6],
             hind_stiffness: [60.0; 3],
@@ -143,6 +146,12 @@ impl SlideParams {
                 self.home_forward_m,
                 self.home_forward_m.abs() < 0.4,
                 "|x| < 0.4 m",
+            ),
+            (
+                "home_outward_m",
+                self.home_outward_m,
+                self.home_outward_m.abs() < 0.3,
+                "|y| < 0.3 m",
             ),
             (
                 "settle_time_s",
@@ -321,9 +330,10 @@ impl SlideController {
 /// The front-foot home position in the base frame: ahead of the hip, under the thigh, at the
 /// hip plane (the generator adds -z0).
 fn front_home(leg: &LegGeometry, params: &SlideParams) -> Vector3<f64> {
+    let outward = params.home_outward_m * leg.hip_offset_y.signum();
     Vector3::new(
         leg.hip_origin.x + params.home_forward_m,
-        leg.hip_origin.y + leg.hip_offset_y,
+        leg.hip_origin.y + leg.hip_offset_y + outward,
         0.0,
     )
 }

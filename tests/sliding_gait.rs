@@ -1,0 +1,120 @@
+//! The sliding gait in closed loop on the real physics: it advances on a flat ramp on its
+//! belly at low and high torso friction, friction costs energy, and a lifted front foot
+//! follows the trajectory generator.
+
+use glissade::cli::run_record::RunStatus;
+use glissade::cli::slide_run::{run_slide, slide_start};
+use glissade::control::Controller;
+use glissade::control::slide::{SlideController, SlideParams};
+use glissade::sim::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig, World};
+
+fn flat(mu_s: f64) -> Scenario {
+    Scenario::new(ScenarioConfig {
+        slope_deg: 0.0,
+        mu_s,
+        seed: 11,
+        ..ScenarioConfig::default()
+    })
+    .expect("valid")
+}
+
+#[test]
+fn advances_on_its_belly_on_a_flat_ramp_and_higher_friction_costs_more() {
+    let model = RobotModel::aliengo().expect("model");
+    let mut cots = Vec::new();
+    for mu_s in [0.4, 0.8] {
+        let episode = run_slide(&model, &flat(mu_s), SlideParams::default()).expect("run");
+        let r = &episode.record;
+        assert_eq!(r.status, RunStatus::Ok, "mu_s {mu_s}: {r:?}");
+        assert!(
+            r.mean_speed_mps > 0.05,
+            "mu_s {mu_s}: mean speed {}",
+            r.mean_speed_mps
+        );
+        let log = &episode.log;
+        let on_belly =
+            log.belly_contact.iter().filter(|&&c| c).count() as f64 / log.time.len() as f64;
+        let mut gap = 0usize;
+        let mut longest = 0usize;
+        for &c in &log.belly_contact {
+            gap = if c { 0 } else { gap + 1 };
+            longest = longest.max(gap);
+        }
+        let max_tilt = log.tilt_deg.iter().fold(0.0f64, |m, &t| m.max(t));
+        println!(
+            "mu_s {mu_s}: v {:.3} m/s, CoT {:?}, on belly {on_belly:.3}, longest off {longest} ms, max tilt {max_tilt:.1} deg",
+            r.mean_speed_mps, r.cot
+        );
+        // "On its belly": the shell carries the robot; the push makes it skip briefly.
+        assert!(
+            on_belly > 0.75,
+            "mu_s {mu_s}: belly on the ramp only {on_belly:.2} of the time"
+        );
+        assert!(
+            longest < 250,
+            "mu_s {mu_s}: belly off the ramp for {longest} ms"
+        );
+        assert!(
+            max_tilt < 20.0,
+            "mu_s {mu_s}: trunk tilted {max_tilt} degrees"
+        );
+        cots.push(r.cot.expect("ok runs have a CoT"));
+    }
+    assert!(
+        cots[1] > cots[0],
+        "CoT at mu_s 0.8 ({}) should exceed CoT at 0.4 ({})",
+        cots[1],
+        cots[0]
+    );
+}
+
+#[test]
+fn a_lifted_front_foot_follows_the_generator() {
+    let model = RobotModel::aliengo().expect("model");
+    let scenario = flat(0.6);
+    let mut controller = SlideController::new(&model, SlideParams::default()).expect("controller");
+    let start = slide_start(&model, &controller, scenario.seed());
+    let mut world = World::new(&model, &scenario, &start).expect("world");
+    let mut largest_error: f64 = 0.0;
+    let mut samples = 0;
+    let mut air_time = [0.0f64; 2];
+    for _ in 0..4000 {
+        let obs = world.observe();
+        let tau = controller.update(&obs);
+        world.apply(&tau);
+        world.step();
+        if !controller.measuring() {
+            continue;
+        }
+        let after = world.observe();
+        for (i, leg) in [Leg::LF, Leg::RF].into_iter().enumerate() {
+            if after.feet[leg.index()].in_contact {
+                air_time[i] = 0.0;
+                continue;
+            }
+            air_time[i] += 1e-3;
+            let k = leg.joint_index(LegJoint::Haa);
+            let q = [
+                after.joints.q[k],
+                after.joints.q[k + 1],
+                after.joints.q[k + 2],
+            ];
+            let tracked = model.leg(leg).foot_position(&q);
+            let reference = controller.foot_references()[i].position;
+            // Skip the first 0.1 s after lift-off: the foot leaves the ground where friction
+            // held it, up to 3 cm behind the moving reference, and catches up in that time.
+            if air_time[i] < 0.1 {
+                continue;
+            }
+            largest_error = largest_error.max((tracked - reference).norm());
+            samples += 1;
+        }
+    }
+    println!("largest tracking error in the air {largest_error:.4} m over {samples} samples");
+    assert!(samples > 500, "only {samples} in-air samples");
+    assert!(
+        largest_error < 0.01,
+        "in-air tracking error {largest_error} m exceeds 1 cm"
+    );
+    assert_eq!(controller.unreachable_samples(), 0);
+}
