@@ -4,6 +4,7 @@
 //!
 //! - [`slide`]: the sliding controller (front-leg thrust on the belly shell).
 
+pub mod mpc;
 pub mod slide;
 
 pub use glissade_sim::{JointTorques, Observation};

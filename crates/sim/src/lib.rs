@@ -8,6 +8,7 @@
 //!
 //! Nothing in this crate knows about a controller.
 
+pub mod composite;
 mod contact_forces;
 mod convert;
 pub mod friction;
