@@ -3,10 +3,12 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use glissade_control::slide::SlideParams;
+use glissade_control::walk::WalkParams;
 use glissade_sim::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig, joint_name};
 
 use crate::run_record::{Mode, RunRecord};
 use crate::slide_run::run_slide;
+use crate::walk_run::run_walk;
 
 /// Walk or slide? Energy cost of quadruped locomotion on lunar slopes.
 #[derive(Debug, Parser)]
@@ -39,7 +41,7 @@ pub struct RunArgs {
     /// Ramp inclination, degrees, in [0, 60).
     #[arg(long)]
     pub slope: f64,
-    /// Torso static friction coefficient (mu_d = 0.85 mu_s).
+    /// Torso static friction coefficient (mu_d = 0.85 mu_s); walking runs record it too.
     #[arg(long = "mu-s", default_value_t = 0.6)]
     pub mu_s: f64,
     /// Commanded forward speed, m/s.
@@ -96,6 +98,13 @@ fn simulate(args: &RunArgs) -> anyhow::Result<RunRecord> {
             };
             Ok(run_slide(&model, &scenario, params)?.record)
         }
+        Mode::Walk => {
+            let params = WalkParams {
+                speed_mps: args.speed,
+                ..WalkParams::default()
+            };
+            Ok(run_walk(&model, &scenario, params)?.record)
+        }
     }
 }
 
@@ -120,6 +129,12 @@ fn print_record(r: &RunRecord) {
     }
     if let Some(f) = &r.failure {
         println!("{:<18} {f}", "failure");
+    }
+    if let Some(m) = &r.mpc {
+        println!(
+            "{:<18} {} solves, {} inaccurate, {} failed; median {:.3} ms, p99 {:.3} ms",
+            "MPC", m.solves, m.inaccurate, m.failures, m.solve_ms_median, m.solve_ms_p99
+        );
     }
 }
 

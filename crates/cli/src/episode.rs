@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use crate::run_record::{Mode, RunRecord, RunStatus};
+use crate::run_record::{Mode, MpcSummary, RunRecord, RunStatus};
 
 /// A trunk tilted further than this from the ramp normal has fallen over, degrees.
 const FALL_TILT_DEG: f64 = 60.0;
@@ -208,6 +208,9 @@ pub fn run_episode(
         status,
         failure,
         mass_kg: mass,
+        mpc: controller
+            .mpc_stats()
+            .map(|stats| MpcSummary::from_stats(&stats)),
     };
     Ok(Episode { record, log })
 }

@@ -5,3 +5,4 @@ pub mod commands;
 pub mod episode;
 pub mod run_record;
 pub mod slide_run;
+pub mod walk_run;

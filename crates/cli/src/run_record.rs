@@ -8,6 +8,8 @@ use serde::{Deserialize, Serialize};
 pub enum Mode {
     /// Lying on the belly shell, front legs pushing.
     Slide,
+    /// Trotting under the convex MPC.
+    Walk,
 }
 
 /// How a run ended. Only `Ok` runs carry a CoT.
@@ -57,4 +59,44 @@ pub struct RunRecord {
     pub failure: Option<String>,
     /// Robot mass used in the CoT, kg.
     pub mass_kg: f64,
+    /// MPC statistics (walking runs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mpc: Option<MpcSummary>,
+}
+
+/// Summary of a run's MPC solves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MpcSummary {
+    /// Solves attempted.
+    pub solves: u64,
+    /// Solves that met only the reduced tolerances.
+    pub inaccurate: u64,
+    /// Solves without a usable solution (previous plan kept).
+    pub failures: u64,
+    /// Median solver time, ms.
+    pub solve_ms_median: f64,
+    /// 99th-percentile solver time, ms.
+    pub solve_ms_p99: f64,
+}
+
+impl MpcSummary {
+    /// Summarises the controller's statistics.
+    pub fn from_stats(stats: &glissade_control::MpcStats) -> Self {
+        let mut times = stats.solve_times_s.clone();
+        times.sort_by(f64::total_cmp);
+        let quantile = |q: f64| -> f64 {
+            if times.is_empty() {
+                return 0.0;
+            }
+            let i = ((times.len() - 1) as f64 * q).round() as usize;
+            times[i] * 1e3
+        };
+        Self {
+            solves: stats.solves,
+            inaccurate: stats.inaccurate,
+            failures: stats.failures,
+            solve_ms_median: quantile(0.5),
+            solve_ms_p99: quantile(0.99),
+        }
+    }
 }

@@ -2,10 +2,12 @@
 //! returns [`JointTorques`]; nothing here calls the physics engine, so the same controller
 //! could drive the real robot.
 //!
-//! - [`slide`]: the sliding controller (front-leg thrust on the belly shell).
+//! - [`slide`]: the sliding controller (front-leg thrust on the belly shell);
+//! - [`walk`]: the trot under the convex MPC of [`mpc`].
 
 pub mod mpc;
 pub mod slide;
+pub mod walk;
 
 pub use glissade_sim::{JointTorques, Observation};
 
@@ -17,4 +19,22 @@ pub trait Controller {
     /// True once the controller's own settle phase is over: the measured window (energy,
     /// distance, duration) is open from the first tick at which this returns true.
     fn measuring(&self) -> bool;
+
+    /// Statistics of the controller's optimiser, if it has one.
+    fn mpc_stats(&self) -> Option<MpcStats> {
+        None
+    }
+}
+
+/// How the MPC solves of a run went.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MpcStats {
+    /// Solves attempted.
+    pub solves: u64,
+    /// Solves that met only Clarabel's reduced tolerances (their forces were used).
+    pub inaccurate: u64,
+    /// Solves without a usable solution (the previous plan was kept).
+    pub failures: u64,
+    /// Solver time of every solve, s.
+    pub solve_times_s: Vec<f64>,
 }

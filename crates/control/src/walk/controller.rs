@@ -1,0 +1,467 @@
+//! The walking controller: stand up, balance, trot downhill under the convex MPC.
+//!
+//! Phases (the rule is the same for every run):
+//! 1. stand-up, `stand_time_s`: joint PD holding the nominal standing pose; at its end the
+//!    terrain plane is estimated from the four feet and gravity from the IMU at rest;
+//! 2. balance, `balance_time_s`: MPC with all four feet in stance;
+//! 3. trot: the command ramps from 0 to the speed over `speed_ramp_s`; the measured window
+//!    opens once the ramp is done and one full gait cycle has passed at full speed.
+//!
+//! Stance legs apply the planned ground force `f` through `tau = -J^T f` (`f` is the force
+//! of the ground on the foot, in the base frame; the leg pushes on the ground with `-f`).
+//! Swing legs track the swing trajectory with a joint PD whose references come from the
+//! closed-form IK and `J^-1` of the reference velocity.
+
+use glissade_sim::composite::composite_body;
+use glissade_sim::{JointTorques, Leg, LegGeometry, LegJoint, NUM_JOINTS, Observation, RobotModel};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::mpc::qp::MpcStatus;
+use crate::mpc::{ConvexMpc, MpcProblem, MpcSettings, State};
+use crate::walk::gait::TrotGait;
+use crate::walk::params::{WalkParams, WalkParamsError};
+use crate::walk::swing::swing_point;
+use crate::walk::terrain::TerrainFrame;
+use crate::{Controller, MpcStats};
+
+/// Why a walking controller could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum WalkSetupError {
+    /// A parameter is out of range.
+    #[error(transparent)]
+    Params(#[from] WalkParamsError),
+    /// The standing pose for this slope is out of the legs' reach.
+    #[error("the standing pose at {slope_deg:.1} degrees is out of reach of leg {leg}")]
+    Unreachable {
+        /// The slope.
+        slope_deg: f64,
+        /// The leg.
+        leg: &'static str,
+    },
+    /// The QP could not be set up.
+    #[error(transparent)]
+    Mpc(#[from] crate::mpc::qp::MpcSetupError),
+}
+
+/// The trunk state in the terrain frame.
+struct TerrainState {
+    rotation: Rotation3<f64>,
+    base: Vector3<f64>,
+    com: Vector3<f64>,
+    omega: Vector3<f64>,
+    base_velocity: Vector3<f64>,
+    com_velocity: Vector3<f64>,
+    feet: [Vector3<f64>; 4],
+}
+
+/// Where the terrain and gravity were found at the end of the stand-up.
+#[derive(Clone, Copy, Debug)]
+struct Calibration {
+    terrain: TerrainFrame,
+    gravity: Vector3<f64>,
+    height: f64,
+    shift: f64,
+    lateral_reference: f64,
+}
+
+/// The MPC walker.
+pub struct WalkController {
+    params: WalkParams,
+    legs: [LegGeometry; 4],
+    foot_radius: f64,
+    mass: f64,
+    com_base: Vector3<f64>,
+    inertia_base: Matrix3<f64>,
+    gait: TrotGait,
+    mpc: ConvexMpc,
+    stand_joints: [f64; NUM_JOINTS],
+    calibration: Option<Calibration>,
+    forces: [Vector3<f64>; 4],
+    next_solve_time: f64,
+    liftoff: [Option<Vector3<f64>>; 4],
+    swing_reference: [[f64; 3]; 4],
+    stats: MpcStats,
+    x_ref: Vec<State>,
+    stance: Vec<[bool; 4]>,
+    lever: Vec<[Vector3<f64>; 4]>,
+    measuring: bool,
+}
+
+impl WalkController {
+    /// A walker for `model`, placed on a ramp of `slope_rad` (the experimenter's nominal
+    /// standing pose depends on it; the controller itself estimates the terrain).
+    pub fn new(
+        model: &RobotModel,
+        params: WalkParams,
+        slope_rad: f64,
+    ) -> Result<Self, WalkSetupError> {
+        params.validate()?;
+        let legs = Leg::ALL.map(|leg| model.leg(leg).clone());
+        let stand_joints = standing_joints(&legs, &params, slope_rad, model.foot_radius())?;
+        let body = composite_body(model, &stand_joints);
+        let n = params.horizon;
+        let settings = MpcSettings {
+            horizon: n,
+            dt: params.mpc_dt_s,
+            state_weights: params.state_weights,
+            force_weight: params.force_weight,
+        };
+        let nominal_lever = Leg::ALL.map(|leg| {
+            let g = model.leg(leg);
+            Vector3::new(
+                g.hip_origin.x,
+                g.hip_origin.y + g.hip_offset_y,
+                -params.height_flat_m,
+            )
+        });
+        let x_ref = vec![State::zeros(); n];
+        let stance = vec![[true; 4]; n];
+        let lever = vec![nominal_lever; n];
+        let nominal = MpcProblem {
+            x0: State::zeros(),
+            x_ref: &x_ref,
+            stance: &stance,
+            lever: &lever,
+            inertia_inv: body.inertia.try_inverse().unwrap_or_else(Matrix3::identity),
+            mass: body.mass,
+            gravity: Vector3::new(0.0, 0.0, -1.625),
+            yaw: 0.0,
+            mu: params.friction_coefficient,
+            f_max: params.max_force_weights * body.mass * 1.625,
+        };
+        let mpc = ConvexMpc::new(settings, &nominal)?;
+        let gait = TrotGait {
+            frequency: params.step_frequency_hz,
+            duty: params.duty_factor,
+        };
+        let swing_reference = std::array::from_fn(|i| {
+            let k = 3 * i;
+            [stand_joints[k], stand_joints[k + 1], stand_joints[k + 2]]
+        });
+        Ok(Self {
+            legs,
+            foot_radius: model.foot_radius(),
+            mass: body.mass,
+            com_base: body.com,
+            inertia_base: body.inertia,
+            gait,
+            mpc,
+            stand_joints,
+            calibration: None,
+            forces: [Vector3::zeros(); 4],
+            next_solve_time: 0.0,
+            liftoff: [None; 4],
+            swing_reference,
+            stats: MpcStats::default(),
+            x_ref,
+            stance,
+            lever,
+            measuring: false,
+            params,
+        })
+    }
+
+    /// Joint angles of the nominal standing pose.
+    pub fn start_joints(&self) -> [f64; NUM_JOINTS] {
+        self.stand_joints
+    }
+
+    /// Trunk height above the ramp of the nominal standing pose, m.
+    pub fn start_height(&self, slope_rad: f64) -> f64 {
+        self.params.height(slope_rad)
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &WalkParams {
+        &self.params
+    }
+
+    fn walk_start(&self) -> f64 {
+        self.params.stand_time_s + self.params.balance_time_s
+    }
+
+    fn commanded_speed(&self, gait_time: f64) -> f64 {
+        if self.params.speed_ramp_s <= 0.0 {
+            return self.params.speed_mps;
+        }
+        self.params.speed_mps * (gait_time / self.params.speed_ramp_s).clamp(0.0, 1.0)
+    }
+
+    fn terrain_state(&self, obs: &Observation, terrain: &TerrainFrame) -> TerrainState {
+        let r_wb = obs.base.orientation.to_rotation_matrix();
+        let rotation = terrain.rotation.inverse() * r_wb;
+        let base = terrain.point_to_terrain(&obs.base.position);
+        let com_offset = rotation * self.com_base;
+        let omega = terrain.vector_to_terrain(&obs.base.angular_velocity);
+        let base_velocity = terrain.vector_to_terrain(&obs.base.linear_velocity);
+        let feet = std::array::from_fn(|i| {
+            let k = 3 * i;
+            base + rotation
+                * self.legs[i].foot_position(&[
+                    obs.joints.q[k],
+                    obs.joints.q[k + 1],
+                    obs.joints.q[k + 2],
+                ])
+        });
+        TerrainState {
+            rotation,
+            base,
+            com: base + com_offset,
+            omega,
+            base_velocity,
+            com_velocity: base_velocity + omega.cross(&com_offset),
+            feet,
+        }
+    }
+
+    fn calibrate(&mut self, obs: &Observation) {
+        let r_wb = obs.base.orientation.to_rotation_matrix();
+        let feet_world: [Vector3<f64>; 4] = std::array::from_fn(|i| {
+            let k = 3 * i;
+            obs.base.position
+                + r_wb
+                    * self.legs[i].foot_position(&[
+                        obs.joints.q[k],
+                        obs.joints.q[k + 1],
+                        obs.joints.q[k + 2],
+                    ])
+        });
+        let terrain = TerrainFrame::from_feet(&feet_world, self.foot_radius);
+        // At rest the IMU reads the specific force -g: its magnitude is the local gravity.
+        let g = obs.imu.linear_acceleration.norm();
+        let gravity = terrain.vector_to_terrain(&Vector3::new(0.0, 0.0, -g));
+        let slope = terrain.slope();
+        let state_com_y = terrain.point_to_terrain(&obs.base.position).y;
+        self.calibration = Some(Calibration {
+            terrain,
+            gravity,
+            height: self.params.height(slope),
+            shift: self.params.foothold_shift(slope),
+            lateral_reference: state_com_y,
+        });
+    }
+
+    /// Planned touchdown point of `leg` touching down `dt_touchdown` from now.
+    fn foothold(
+        &self,
+        leg: Leg,
+        s: &TerrainState,
+        cal: &Calibration,
+        speed: f64,
+        dt_touchdown: f64,
+    ) -> Vector3<f64> {
+        let g = &self.legs[leg.index()];
+        let hip = s.base + s.rotation * (g.hip_origin + Vector3::new(0.0, g.hip_offset_y, 0.0));
+        let stance_half = 0.5 * self.gait.stance_duration();
+        let feedback = |error: f64| (self.params.foothold_feedback_s * error).clamp(-0.05, 0.05);
+        Vector3::new(
+            hip.x
+                + speed * (dt_touchdown + stance_half)
+                + cal.shift
+                + feedback(s.com_velocity.x - speed),
+            hip.y + feedback(s.com_velocity.y),
+            self.foot_radius,
+        )
+    }
+
+    fn solve_mpc(&mut self, s: &TerrainState, cal: &Calibration, gait_time: f64, speed: f64) {
+        let n = self.params.horizon;
+        let dt = self.params.mpc_dt_s;
+        let (roll, pitch, yaw) = s.rotation.euler_angles();
+        let mut x0 = State::zeros();
+        x0.fixed_rows_mut::<3>(0)
+            .copy_from(&Vector3::new(roll, pitch, yaw));
+        x0.fixed_rows_mut::<3>(3).copy_from(&s.com);
+        x0.fixed_rows_mut::<3>(6).copy_from(&s.omega);
+        x0.fixed_rows_mut::<3>(9).copy_from(&s.com_velocity);
+        let com_height = cal.height + self.com_base.z;
+        let walking = gait_time >= 0.0;
+        let footholds: [Vector3<f64>; 4] = Leg::ALL.map(|leg| {
+            let to_touchdown = if walking {
+                self.gait.time_to_touchdown(leg, gait_time)
+            } else {
+                0.0
+            };
+            self.foothold(leg, s, cal, speed, to_touchdown)
+        });
+        for k in 0..n {
+            let t_k = gait_time + k as f64 * dt;
+            let mut x = State::zeros();
+            x[3] = s.com.x + speed * (k + 1) as f64 * dt;
+            x[4] = cal.lateral_reference;
+            x[5] = com_height;
+            x[9] = speed;
+            self.x_ref[k] = x;
+            let com_k = Vector3::new(s.com.x + speed * k as f64 * dt, s.com.y, s.com.z);
+            for leg in Leg::ALL {
+                let i = leg.index();
+                let stance_now = !walking || self.gait.in_stance(leg, gait_time);
+                let stance_k = !walking || t_k < 0.0 || self.gait.in_stance(leg, t_k);
+                self.stance[k][i] = stance_k;
+                // A foot still in the stance it is in now pushes from where it stands; after
+                // a swing, from its planned foothold.
+                let still_down = stance_now
+                    && (!walking
+                        || (self.gait.phase(leg, gait_time)
+                            + (t_k - gait_time) * self.gait.frequency)
+                            < self.gait.duty);
+                let foot = if still_down { s.feet[i] } else { footholds[i] };
+                self.lever[k][i] = foot - com_k;
+            }
+        }
+        let inertia = s.rotation.matrix() * self.inertia_base * s.rotation.matrix().transpose();
+        let problem = MpcProblem {
+            x0,
+            x_ref: &self.x_ref,
+            stance: &self.stance,
+            lever: &self.lever,
+            inertia_inv: inertia.try_inverse().unwrap_or_else(Matrix3::identity),
+            mass: self.mass,
+            gravity: cal.gravity,
+            yaw,
+            mu: self.params.friction_coefficient,
+            f_max: self.params.max_force_weights * self.mass * cal.gravity.norm(),
+        };
+        let solution = self.mpc.solve(&problem);
+        self.stats.solves += 1;
+        self.stats.solve_times_s.push(solution.solve_time);
+        match solution.status {
+            MpcStatus::Solved => self.forces = solution.forces,
+            MpcStatus::Inaccurate => {
+                self.stats.inaccurate += 1;
+                self.forces = solution.forces;
+            }
+            // Keep the last feasible plan.
+            MpcStatus::Failed => self.stats.failures += 1,
+        }
+    }
+
+    fn stand_torques(&self, obs: &Observation) -> JointTorques {
+        JointTorques(std::array::from_fn(|i| {
+            self.params.stand_kp * (self.stand_joints[i] - obs.joints.q[i])
+                - self.params.stand_kd * obs.joints.qdot[i]
+        }))
+    }
+}
+
+/// The nominal standing pose: trunk parallel to the ramp at the slope's height, feet under
+/// the thighs, shifted downhill by the slope's foothold shift.
+fn standing_joints(
+    legs: &[LegGeometry; 4],
+    params: &WalkParams,
+    slope_rad: f64,
+    foot_radius: f64,
+) -> Result<[f64; NUM_JOINTS], WalkSetupError> {
+    let mut q = [0.0; NUM_JOINTS];
+    let height = params.height(slope_rad);
+    let shift = params.foothold_shift(slope_rad);
+    for leg in Leg::ALL {
+        let g = &legs[leg.index()];
+        let foot = Vector3::new(
+            g.hip_origin.x + shift,
+            g.hip_origin.y + g.hip_offset_y,
+            foot_radius - height,
+        );
+        let solution = g.inverse(&foot).map_err(|_| WalkSetupError::Unreachable {
+            slope_deg: slope_rad.to_degrees(),
+            leg: leg.name(),
+        })?;
+        for j in LegJoint::ALL {
+            q[leg.joint_index(j)] = solution[j.index()];
+        }
+    }
+    Ok(q)
+}
+
+impl Controller for WalkController {
+    fn update(&mut self, obs: &Observation) -> JointTorques {
+        let t = obs.time;
+        if t < self.params.stand_time_s {
+            return self.stand_torques(obs);
+        }
+        if self.calibration.is_none() {
+            self.calibrate(obs);
+            self.next_solve_time = t;
+        }
+        let Some(cal) = self.calibration else {
+            return self.stand_torques(obs);
+        };
+        let gait_time = t - self.walk_start();
+        let speed = if gait_time >= 0.0 {
+            self.commanded_speed(gait_time)
+        } else {
+            0.0
+        };
+        if gait_time >= self.params.speed_ramp_s + 1.0 / self.gait.frequency {
+            self.measuring = true;
+        }
+        let s = self.terrain_state(obs, &cal.terrain);
+        if t + 1e-9 >= self.next_solve_time {
+            self.solve_mpc(&s, &cal, gait_time, speed);
+            self.next_solve_time += self.params.mpc_period_s;
+        }
+        let mut tau = [0.0; NUM_JOINTS];
+        for leg in Leg::ALL {
+            let i = leg.index();
+            let k = 3 * i;
+            let q = [obs.joints.q[k], obs.joints.q[k + 1], obs.joints.q[k + 2]];
+            let qdot = [
+                obs.joints.qdot[k],
+                obs.joints.qdot[k + 1],
+                obs.joints.qdot[k + 2],
+            ];
+            let g = &self.legs[i];
+            let jac = g.foot_jacobian(&q);
+            let swing = if gait_time >= 0.0 {
+                self.gait.swing_progress(leg, gait_time)
+            } else {
+                None
+            };
+            let leg_tau = match swing {
+                None => {
+                    self.liftoff[i] = None;
+                    let f_base = s.rotation.inverse() * self.forces[i];
+                    -(jac.transpose() * f_base)
+                }
+                Some(progress) => {
+                    let start = *self.liftoff[i].get_or_insert(s.feet[i]);
+                    let remaining = (1.0 - progress) * self.gait.swing_duration();
+                    let end = self.foothold(leg, &s, &cal, speed, remaining);
+                    let (p, v) = swing_point(
+                        &start,
+                        &end,
+                        self.params.swing_clearance_m,
+                        progress,
+                        self.gait.swing_duration(),
+                    );
+                    let p_base = s.rotation.inverse() * (p - s.base);
+                    let v_base =
+                        s.rotation.inverse() * (v - s.base_velocity - s.omega.cross(&(p - s.base)));
+                    if let Ok(q_ref) = g.inverse(&p_base) {
+                        self.swing_reference[i] = q_ref;
+                    }
+                    let q_ref = self.swing_reference[i];
+                    let qdot_ref = g
+                        .foot_jacobian(&q_ref)
+                        .try_inverse()
+                        .map(|inv| inv * v_base)
+                        .unwrap_or_else(Vector3::zeros);
+                    Vector3::from_fn(|j, _| {
+                        self.params.swing_kp * (q_ref[j] - q[j])
+                            + self.params.swing_kd * (qdot_ref[j] - qdot[j])
+                    })
+                }
+            };
+            tau[k..k + 3].copy_from_slice(leg_tau.as_slice());
+        }
+        JointTorques(tau)
+    }
+
+    fn measuring(&self) -> bool {
+        self.measuring
+    }
+
+    fn mpc_stats(&self) -> Option<MpcStats> {
+        Some(self.stats.clone())
+    }
+}

@@ -1,0 +1,11 @@
+//! The walking controller: a trot under a convex MPC in the style of Quadruped-PyMPC, with
+//! exact friction cones about the ramp normal.
+
+mod controller;
+pub mod gait;
+pub mod params;
+pub mod swing;
+pub mod terrain;
+
+pub use controller::{WalkController, WalkSetupError};
+pub use params::WalkParams;

@@ -1,0 +1,83 @@
+//! The terrain frame the walker plans in, estimated from where its four feet stand: origin on
+//! the ground plane, z along its normal, x along the steepest descent (world x on level
+//! ground, the command direction).
+
+use nalgebra::{Rotation3, Vector3};
+
+/// A planar terrain estimate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TerrainFrame {
+    /// A point on the ground plane, world frame, m.
+    pub origin: Vector3<f64>,
+    /// Rotation from terrain to world frame.
+    pub rotation: Rotation3<f64>,
+}
+
+impl TerrainFrame {
+    /// The plane through four foot-sphere centres (LF, RF, LH, RH), lowered by the radius.
+    pub fn from_feet(feet: &[Vector3<f64>; 4], foot_radius: f64) -> Self {
+        // Normal from the two diagonals (exact for four coplanar points).
+        let mut normal = (feet[0] - feet[3]).cross(&(feet[1] - feet[2]));
+        if normal.z < 0.0 {
+            normal = -normal;
+        }
+        let normal = normal.normalize();
+        let up = Vector3::z();
+        let descent = -(up - normal * up.dot(&normal));
+        let x = if descent.norm() > 1e-3 {
+            descent.normalize()
+        } else {
+            (Vector3::x() - normal * normal.x).normalize()
+        };
+        let y = normal.cross(&x);
+        let rotation = Rotation3::from_basis_unchecked(&[x, y, normal]);
+        let centre = feet.iter().sum::<Vector3<f64>>() / 4.0;
+        Self {
+            origin: centre - normal * foot_radius,
+            rotation,
+        }
+    }
+
+    /// Slope of the plane, rad.
+    pub fn slope(&self) -> f64 {
+        (self.rotation * Vector3::z()).z.clamp(-1.0, 1.0).acos()
+    }
+
+    /// A world point in the terrain frame.
+    pub fn point_to_terrain(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation.inverse() * (p - self.origin)
+    }
+
+    /// A world vector in the terrain frame.
+    pub fn vector_to_terrain(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation.inverse() * v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_a_ramp_descending_along_x() {
+        let slope = 25f64.to_radians();
+        let ramp = Rotation3::from_axis_angle(&Vector3::y_axis(), slope);
+        let feet = [
+            ramp * Vector3::new(0.3, 0.14, 0.0265),
+            ramp * Vector3::new(0.3, -0.14, 0.0265),
+            ramp * Vector3::new(-0.2, 0.14, 0.0265),
+            ramp * Vector3::new(-0.2, -0.14, 0.0265),
+        ];
+        let t = TerrainFrame::from_feet(&feet, 0.0265);
+        assert!((t.slope() - slope).abs() < 1e-9);
+        assert!((t.rotation * Vector3::x() - ramp * Vector3::x()).norm() < 1e-9);
+        assert!(
+            t.point_to_terrain(&(ramp * Vector3::new(1.0, 0.0, 0.0)))
+                .z
+                .abs()
+                < 1e-9
+        );
+        let flat = TerrainFrame::from_feet(&feet.map(|f| Vector3::new(f.x, f.y, 0.03)), 0.03);
+        assert!((flat.rotation * Vector3::x() - Vector3::x()).norm() < 1e-9);
+    }
+}
