@@ -5,7 +5,7 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glissade::cli::slide_run::run_slide;
+use glissade::cli::locomotion_run::run_slide;
 use glissade::control::slide::SlideParams;
 use glissade::sim::{RobotModel, Scenario, ScenarioConfig};
 

@@ -2,10 +2,10 @@
 //! integral of the logged signals, a run that fails is labelled, a slope steeper than the
 //! dynamic friction angle slides with the legs held still, and the seed decides the run.
 
-use glissade::cli::episode::{EpisodeSpec, run_episode};
+use glissade::cli::episode::EpisodeSpec;
+use glissade::cli::locomotion_run::{ControllerParams, run_mode_with, run_slide};
 use glissade::cli::run_record::{Mode, RunStatus};
-use glissade::cli::slide_run::{run_slide, slide_start};
-use glissade::control::slide::{SlideController, SlideParams};
+use glissade::control::slide::SlideParams;
 use glissade::sim::{RobotModel, Scenario, ScenarioConfig};
 
 fn scenario(slope_deg: f64, mu_s: f64, seed: u64) -> Scenario {
@@ -81,15 +81,17 @@ fn a_run_that_cannot_cover_the_distance_times_out_without_a_cot() {
     // 5 degrees with mu_s 0.8 and the legs still: the robot never moves.
     let model = RobotModel::aliengo().expect("model");
     let s = scenario(5.0, 0.8, 3);
-    let mut controller = SlideController::new(&model, legs_still()).expect("controller");
-    let start = slide_start(&model, &controller, 3);
+    let params = ControllerParams {
+        slide: legs_still(),
+        ..ControllerParams::default()
+    };
     let spec = EpisodeSpec {
         mode: Mode::Slide,
         speed: 0.0,
         distance: 2.0,
         timeout: 5.0,
     };
-    let episode = run_episode(&model, &s, &start, &mut controller, &spec).expect("run");
+    let episode = run_mode_with(&model, &s, &params, &spec).expect("run");
     assert_eq!(episode.record.status, RunStatus::Timeout);
     assert_eq!(episode.record.cot, None);
     assert!(

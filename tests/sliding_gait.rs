@@ -2,10 +2,12 @@
 //! belly at low and high torso friction, friction costs energy, and a lifted front foot
 //! follows the trajectory generator.
 
-use glissade::cli::run_record::RunStatus;
-use glissade::cli::slide_run::{run_slide, slide_start};
+use glissade::cli::locomotion_run::{
+    ControllerParams, controller_switch, nominal_start, run_slide,
+};
+use glissade::cli::run_record::{Mode, RunStatus};
 use glissade::control::Controller;
-use glissade::control::slide::{SlideController, SlideParams};
+use glissade::control::slide::SlideParams;
 use glissade::sim::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig, World};
 
 fn flat(mu_s: f64) -> Scenario {
@@ -72,8 +74,10 @@ fn advances_on_its_belly_on_a_flat_ramp_and_higher_friction_costs_more() {
 fn a_lifted_front_foot_follows_the_generator() {
     let model = RobotModel::aliengo().expect("model");
     let scenario = flat(0.6);
-    let mut controller = SlideController::new(&model, SlideParams::default()).expect("controller");
-    let start = slide_start(&model, &controller, scenario.seed());
+    let mut controller =
+        controller_switch(&model, &scenario, &ControllerParams::default(), Mode::Slide)
+            .expect("controllers");
+    let start = nominal_start(&model, &controller, &scenario);
     let mut world = World::new(&model, &scenario, &start).expect("world");
     let mut largest_error: f64 = 0.0;
     let mut samples = 0;
@@ -100,7 +104,7 @@ fn a_lifted_front_foot_follows_the_generator() {
                 after.joints.q[k + 2],
             ];
             let tracked = model.leg(leg).foot_position(&q);
-            let reference = controller.foot_references()[i].position;
+            let reference = controller.slide().foot_references()[i].position;
             // Skip the first 0.1 s after lift-off: the foot leaves the ground where friction
             // held it, up to 3 cm behind the moving reference, and catches up in that time.
             if air_time[i] < 0.1 {
@@ -116,5 +120,5 @@ fn a_lifted_front_foot_follows_the_generator() {
         largest_error < 0.01,
         "in-air tracking error {largest_error} m exceeds 1 cm"
     );
-    assert_eq!(controller.unreachable_samples(), 0);
+    assert_eq!(controller.slide().unreachable_samples(), 0);
 }

@@ -6,9 +6,8 @@ use glissade_control::slide::SlideParams;
 use glissade_control::walk::WalkParams;
 use glissade_sim::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig, joint_name};
 
+use crate::locomotion_run::{run_slide, run_walk};
 use crate::run_record::{Mode, RunRecord};
-use crate::slide_run::run_slide;
-use crate::walk_run::run_walk;
 
 /// Walk or slide? Energy cost of quadruped locomotion on lunar slopes.
 #[derive(Debug, Parser)]

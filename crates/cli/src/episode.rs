@@ -59,6 +59,8 @@ pub struct RunLog {
     pub qdot: Vec<[f64; NUM_JOINTS]>,
     /// Distance along the ramp since the window opened, m.
     pub distance: Vec<f64>,
+    /// Sideways displacement across the ramp since the window opened, m.
+    pub lateral: Vec<f64>,
     /// Whether the belly shell (or trunk) touched the ramp at each time stamp.
     pub belly_contact: Vec<bool>,
     /// Angle between the trunk's up axis and the ramp normal at each time stamp, degrees.
@@ -66,11 +68,12 @@ pub struct RunLog {
 }
 
 impl RunLog {
-    fn push(&mut self, obs: &Observation, distance: f64, tilt_deg: f64) {
+    fn push(&mut self, obs: &Observation, displacement: &Vector3<f64>, tilt_deg: f64) {
         self.time.push(obs.time);
         self.tau.push(obs.joints.tau);
         self.qdot.push(obs.joints.qdot);
-        self.distance.push(distance);
+        self.distance.push(displacement.x);
+        self.lateral.push(displacement.y);
         self.belly_contact.push(obs.belly.in_contact);
         self.tilt_deg.push(tilt_deg);
     }
@@ -150,10 +153,11 @@ pub fn run_episode(
             let (t0, p0) = *window_start.get_or_insert((obs.time, obs.base.position));
             if log.time.is_empty() {
                 // The window opens at the state before the first measured step.
-                log.push(&obs, 0.0, tilt);
+                log.push(&obs, &Vector3::zeros(), tilt);
             }
-            let d = (after.base.position - p0).dot(&world.ramp().downhill());
-            log.push(&after, d, tilt_deg(&after, &world));
+            let displacement = world.ramp().to_ramp(&(after.base.position - p0));
+            let d = displacement.x;
+            log.push(&after, &displacement, tilt_deg(&after, &world));
             if d >= spec.distance {
                 status = RunStatus::Ok;
                 break;

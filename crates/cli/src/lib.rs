@@ -3,6 +3,5 @@
 
 pub mod commands;
 pub mod episode;
+pub mod locomotion_run;
 pub mod run_record;
-pub mod slide_run;
-pub mod walk_run;

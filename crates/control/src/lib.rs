@@ -3,10 +3,12 @@
 //! could drive the real robot.
 //!
 //! - [`slide`]: the sliding controller (front-leg thrust on the belly shell);
-//! - [`walk`]: the trot under the convex MPC of [`mpc`].
+//! - [`walk`]: the trot under the convex MPC of [`mpc`];
+//! - [`switch`]: the block that routes exactly one controller's torques to the joints.
 
 pub mod mpc;
 pub mod slide;
+pub mod switch;
 pub mod walk;
 
 pub use glissade_sim::{JointTorques, Observation};

@@ -18,15 +18,17 @@ pub struct WalkParams {
     pub mpc_dt_s: f64,
     /// Time between MPC solves, s (default 0.02, 50 Hz; forces held in between).
     pub mpc_period_s: f64,
-    /// Friction coefficient of the MPC's cones (default 0.8, below the default foot
-    /// friction 1.0 for margin).
+    /// Friction coefficient of the MPC's cones (default 0.9: 10 % below the default foot
+    /// friction 1.0; at 0.8 the cones bind at 35 degrees, where tan 35 = 0.70, and the walker
+    /// overshoots its speed by 8-9 %).
     pub friction_coefficient: f64,
     /// Upper bound of each foot's normal force as a multiple of the weight (default 1.0).
     pub max_force_weights: f64,
     /// Trunk-origin height above the ramp on level ground, m (default 0.30).
     pub height_flat_m: f64,
-    /// Trunk-origin height above the ramp at 35 degrees, m (default 0.22); the height is
-    /// interpolated linearly in the slope in between (and extrapolated beyond).
+    /// Trunk-origin height above the ramp at 35 degrees, m (default 0.28; the walker fell at
+    /// 35 degrees with 0.18 and 0.22); the height is interpolated linearly in the slope in
+    /// between (and extrapolated beyond).
     pub height_35deg_m: f64,
     /// Swing clearance along the ramp normal, m (default 0.06).
     pub swing_clearance_m: f64,
@@ -61,10 +63,10 @@ impl Default for WalkParams {
             horizon: 12,
             mpc_dt_s: 0.04,
             mpc_period_s: 0.02,
-            friction_coefficient: 0.8,
+            friction_coefficient: 0.9,
             max_force_weights: 1.0,
             height_flat_m: 0.30,
-            height_35deg_m: 0.22,
+            height_35deg_m: 0.28,
             swing_clearance_m: 0.06,
             foothold_feedback_s: 0.1,
             swing_kp: 40.0,

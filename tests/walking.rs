@@ -1,0 +1,120 @@
+//! The MPC walker in closed loop on the real physics: 20 s of trotting downhill at 0.1 and
+//! 0.3 m/s on 0, 20 and 35 degree lunar ramps (foot friction 1.0) without falling, at the
+//! commanded speed, straight, with the trunk parallel to the ramp.
+
+use glissade::cli::episode::EpisodeSpec;
+use glissade::cli::locomotion_run::{
+    ControllerParams, controller_switch, nominal_start, run_mode_with,
+};
+use glissade::cli::run_record::{Mode, RunStatus};
+use glissade::control::Controller;
+use glissade::control::slide::SlideController;
+use glissade::control::switch::LocomotionMode;
+use glissade::control::walk::{WalkController, WalkParams};
+use glissade::sim::{RobotModel, Scenario, ScenarioConfig, World};
+
+fn ramp(slope_deg: f64) -> Scenario {
+    // 12 m of ramp: 20 s at 0.3 m/s after the stand-up needs about 7 m.
+    Scenario::new(ScenarioConfig {
+        slope_deg,
+        ramp_length_m: 12.0,
+        seed: 5,
+        ..ScenarioConfig::default()
+    })
+    .expect("valid")
+}
+
+fn walk_for_twenty_seconds(slope_deg: f64, speed: f64) {
+    let model = RobotModel::aliengo().expect("model");
+    let params = ControllerParams {
+        walk: WalkParams {
+            speed_mps: speed,
+            ..WalkParams::default()
+        },
+        ..ControllerParams::default()
+    };
+    // No distance goal: the window runs its full 20 s.
+    let spec = EpisodeSpec {
+        mode: Mode::Walk,
+        speed,
+        distance: f64::INFINITY,
+        timeout: 20.0,
+    };
+    let episode = run_mode_with(&model, &ramp(slope_deg), &params, &spec).expect("run");
+    let r = &episode.record;
+    let label = format!("{slope_deg} deg, {speed} m/s");
+    assert_eq!(r.status, RunStatus::Timeout, "{label}: {r:?}");
+    assert!(
+        (r.duration_s - 20.0).abs() < 0.01,
+        "{label}: walked {} s",
+        r.duration_s
+    );
+    let speed_error = (r.mean_speed_mps - speed).abs() / speed;
+    assert!(
+        speed_error < 0.10,
+        "{label}: mean speed {} m/s",
+        r.mean_speed_mps
+    );
+    let lateral = episode
+        .log
+        .lateral
+        .iter()
+        .fold(0.0f64, |m, y| m.max(y.abs()));
+    assert!(
+        lateral < 0.10 * r.distance_m,
+        "{label}: drifted {lateral} m over {} m",
+        r.distance_m
+    );
+    let tilt = episode.log.tilt_deg.iter().fold(0.0f64, |m, &t| m.max(t));
+    assert!(
+        tilt < 10.0,
+        "{label}: trunk {tilt} degrees off the ramp plane"
+    );
+    let mpc = r.mpc.as_ref().expect("walking runs report MPC statistics");
+    assert!(mpc.solves > 1000 && mpc.failures == 0, "{label}: {mpc:?}");
+    println!(
+        "{label}: {:.4} m/s, drift {lateral:.4} m, tilt {tilt:.2} deg, {mpc:?}",
+        r.mean_speed_mps
+    );
+}
+
+#[test]
+fn walks_on_level_ground() {
+    walk_for_twenty_seconds(0.0, 0.1);
+    walk_for_twenty_seconds(0.0, 0.3);
+}
+
+#[test]
+fn walks_down_twenty_degrees() {
+    walk_for_twenty_seconds(20.0, 0.1);
+    walk_for_twenty_seconds(20.0, 0.3);
+}
+
+#[test]
+fn walks_down_thirty_five_degrees() {
+    walk_for_twenty_seconds(35.0, 0.1);
+    walk_for_twenty_seconds(35.0, 0.3);
+}
+
+#[test]
+fn the_switch_routes_exactly_the_selected_controllers_torques() {
+    let model = RobotModel::aliengo().expect("model");
+    let scenario = ramp(10.0);
+    let params = ControllerParams::default();
+    let mut switch = controller_switch(&model, &scenario, &params, Mode::Walk).expect("switch");
+    let start = nominal_start(&model, &switch, &scenario);
+    let world = World::new(&model, &scenario, &start).expect("world");
+    let obs = world.observe();
+    let mut walk =
+        WalkController::new(&model, params.walk.clone(), scenario.slope_rad()).expect("walk");
+    let mut slide = SlideController::new(&model, params.slide.clone()).expect("slide");
+    assert_eq!(switch.update(&obs), walk.update(&obs));
+    switch.select(LocomotionMode::Slide);
+    assert_eq!(switch.active(), LocomotionMode::Slide);
+    assert_eq!(switch.update(&obs), slide.update(&obs));
+    assert_ne!(
+        walk.update(&obs),
+        slide.update(&obs),
+        "the two modes differ at this state"
+    );
+}
