@@ -77,6 +77,8 @@ pub struct MpcSummary {
     pub solve_ms_median: f64,
     /// 99th-percentile solver time, ms.
     pub solve_ms_p99: f64,
+    /// Mean interior-point iterations per solve.
+    pub mean_iterations: f64,
 }
 
 impl MpcSummary {
@@ -97,6 +99,7 @@ impl MpcSummary {
             failures: stats.failures,
             solve_ms_median: quantile(0.5),
             solve_ms_p99: quantile(0.99),
+            mean_iterations: stats.iterations as f64 / stats.solves.max(1) as f64,
         }
     }
 }

@@ -39,4 +39,6 @@ pub struct MpcStats {
     pub failures: u64,
     /// Solver time of every solve, s.
     pub solve_times_s: Vec<f64>,
+    /// Interior-point iterations summed over the solves.
+    pub iterations: u64,
 }

@@ -325,6 +325,7 @@ impl WalkController {
         let solution = self.mpc.solve(&problem);
         self.stats.solves += 1;
         self.stats.solve_times_s.push(solution.solve_time);
+        self.stats.iterations += u64::from(solution.iterations);
         match solution.status {
             MpcStatus::Solved => self.forces = solution.forces,
             MpcStatus::Inaccurate => {

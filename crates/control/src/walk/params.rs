@@ -12,9 +12,10 @@ pub struct WalkParams {
     pub step_frequency_hz: f64,
     /// Stance fraction of the cycle (default 0.65, Quadruped-PyMPC's trot).
     pub duty_factor: f64,
-    /// MPC horizon steps N (default 12).
+    /// MPC horizon steps N (default 10).
     pub horizon: usize,
-    /// MPC step, s (default 0.04: N dt = 0.48 s covers the 0.46 s stance).
+    /// MPC step, s (default 0.05: N dt = 0.5 s covers the 0.46 s stance; N = 12 at 0.04 s
+    /// walked the same grid and costs 20 % more per solve).
     pub mpc_dt_s: f64,
     /// Time between MPC solves, s (default 0.02, 50 Hz; forces held in between).
     pub mpc_period_s: f64,
@@ -60,8 +61,8 @@ impl Default for WalkParams {
             speed_mps: 0.2,
             step_frequency_hz: 1.4,
             duty_factor: 0.65,
-            horizon: 12,
-            mpc_dt_s: 0.04,
+            horizon: 10,
+            mpc_dt_s: 0.05,
             mpc_period_s: 0.02,
             friction_coefficient: 0.9,
             max_force_weights: 1.0,

@@ -1,0 +1,36 @@
+//! One whole walking run (stand-up, balance, speed ramp, one gait cycle, then the 2 m
+//! window; 20 degree lunar ramp, 0.2 m/s), the unit of work of the walking half of the
+//! sweep. Real-time factor = simulated time / wall time.
+
+// criterion_group! generates an undocumented public function.
+#![allow(missing_docs)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use glissade::cli::locomotion_run::run_walk;
+use glissade::control::walk::WalkParams;
+use glissade::sim::{RobotModel, Scenario, ScenarioConfig};
+
+fn walk_run(c: &mut Criterion) {
+    let model = RobotModel::aliengo().expect("model");
+    let scenario = Scenario::new(ScenarioConfig {
+        slope_deg: 20.0,
+        ..ScenarioConfig::default()
+    })
+    .expect("scenario");
+    let episode = run_walk(&model, &scenario, WalkParams::default()).expect("run");
+    let window_start = episode.log.time.first().copied().unwrap_or(0.0);
+    println!(
+        "simulated time per run: {:.3} s; MPC over the run: {:?}",
+        window_start + episode.record.duration_s,
+        episode.record.mpc
+    );
+    let mut group = c.benchmark_group("walk_run");
+    group.sample_size(10);
+    group.bench_function("20deg_0.2mps_2m", |b| {
+        b.iter(|| run_walk(&model, &scenario, WalkParams::default()).expect("run"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, walk_run);
+criterion_main!(benches);
