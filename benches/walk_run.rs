@@ -18,7 +18,7 @@ fn walk_run(c: &mut Criterion) {
     })
     .expect("scenario");
     let episode = run_walk(&model, &scenario, WalkParams::default()).expect("run");
-    let window_start = episode.log.time.first().copied().unwrap_or(0.0);
+    let window_start = episode.log.signals.rows.first().map_or(0.0, |r| r.time);
     println!(
         "simulated time per run: {:.3} s; MPC over the run: {:?}",
         window_start + episode.record.duration_s,

@@ -53,15 +53,15 @@ fn record_energy_is_the_trapezoidal_integral_of_the_logged_power() {
     let model = RobotModel::aliengo().expect("model");
     let s = scenario(30.0, 0.5, 2);
     let episode = run_slide(&model, &s, legs_still()).expect("run");
-    let log = &episode.log;
+    let rows = &episode.log.signals.rows;
     let mut energy = 0.0;
-    for k in 1..log.time.len() {
+    for k in 1..rows.len() {
         let power = |j: usize| -> f64 {
             (0..12)
-                .map(|i| (log.tau[j][i] * log.qdot[j][i]).abs())
+                .map(|i| (rows[j].tau[i] * rows[j].qdot[i]).abs())
                 .sum()
         };
-        energy += 0.5 * (power(k) + power(k - 1)) * (log.time[k] - log.time[k - 1]);
+        energy += 0.5 * (power(k) + power(k - 1)) * (rows[k].time - rows[k - 1].time);
     }
     assert!(
         energy > 0.0,

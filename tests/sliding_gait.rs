@@ -35,7 +35,7 @@ fn advances_on_its_belly_on_a_flat_ramp_and_higher_friction_costs_more() {
         );
         let log = &episode.log;
         let on_belly =
-            log.belly_contact.iter().filter(|&&c| c).count() as f64 / log.time.len() as f64;
+            log.belly_contact.iter().filter(|&&c| c).count() as f64 / log.signals.rows.len() as f64;
         let mut gap = 0usize;
         let mut longest = 0usize;
         for &c in &log.belly_contact {

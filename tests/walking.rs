@@ -57,9 +57,10 @@ fn walk_for_twenty_seconds(slope_deg: f64, speed: f64) {
     );
     let lateral = episode
         .log
-        .lateral
+        .signals
+        .rows
         .iter()
-        .fold(0.0f64, |m, y| m.max(y.abs()));
+        .fold(0.0f64, |m, r| m.max(r.base_displacement.y.abs()));
     assert!(
         lateral < 0.10 * r.distance_m,
         "{label}: drifted {lateral} m over {} m",

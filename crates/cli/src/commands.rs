@@ -7,6 +7,10 @@ use glissade_control::walk::WalkParams;
 use glissade_sim::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig, joint_name};
 
 use crate::locomotion_run::{run_slide, run_walk};
+use glissade_cot::run_cot::{cartesian_cot, joint_cot};
+use glissade_cot::signals::Signals;
+
+use crate::episode::Episode;
 use crate::run_record::{Mode, RunRecord};
 
 /// Walk or slide? Energy cost of quadruped locomotion on lunar slopes.
@@ -29,6 +33,41 @@ pub enum Command {
     },
     /// Simulate one run and print its record.
     Run(RunArgs),
+    /// Energy, distance and CoT of a run's signal table (CSV or Parquet).
+    Cot(CotArgs),
+}
+
+/// Arguments of `glissade cot`.
+#[derive(Debug, clap::Args)]
+pub struct CotArgs {
+    /// Signal table written by `glissade run --signals`.
+    pub file: std::path::PathBuf,
+    /// Rebuild joint torques and velocities from the foot forces and velocities
+    /// (tau = J^T F + tau_free, qdot = J^-1 xdot) instead of using the joint signals.
+    #[arg(long)]
+    pub cartesian: bool,
+    /// Time window T0:T1 in seconds (default: the whole table).
+    #[arg(long, value_parser = parse_window)]
+    pub window: Option<(f64, f64)>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_window(text: &str) -> Result<(f64, f64), String> {
+    let (a, b) = text
+        .split_once(':')
+        .ok_or_else(|| format!("`{text}` is not T0:T1"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("`{v}` is not a number of seconds"))
+    };
+    let (t0, t1) = (parse(a)?, parse(b)?);
+    if !(t0.is_finite() && t1.is_finite() && t0 < t1) {
+        return Err(format!("window {t0}:{t1} must have T0 < T1"));
+    }
+    Ok((t0, t1))
 }
 
 /// Arguments of `glissade run`.
@@ -52,6 +91,9 @@ pub struct RunArgs {
     /// Seed of the run's perturbation.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Write the measured window's signal table here (.csv or .parquet).
+    #[arg(long)]
+    pub signals: Option<std::path::PathBuf>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -69,7 +111,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Run(args) => {
-            let record = simulate(&args)?;
+            let episode = simulate(&args)?;
+            if let Some(path) = &args.signals {
+                episode.log.signals.write(path)?;
+            }
+            let record = episode.record;
             if args.json {
                 println!("{}", serde_json::to_string(&record)?);
             } else {
@@ -77,10 +123,31 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Command::Cot(args) => {
+            let signals = Signals::read(&args.file)?;
+            let result = if args.cartesian {
+                let model = RobotModel::aliengo().context("built-in robot model")?;
+                cartesian_cot(&model, &signals, args.window)?
+            } else {
+                joint_cot(&signals, args.window)?
+            };
+            if args.json {
+                println!("{}", serde_json::to_string(&result)?);
+            } else {
+                println!("energy             {:.4} J", result.energy_j);
+                println!("distance           {:.4} m", result.distance_m);
+                println!("duration           {:.3} s", result.duration_s);
+                println!(
+                    "CoT                {}",
+                    result.cot.map_or("-".to_string(), |c| format!("{c:.4}"))
+                );
+            }
+            Ok(())
+        }
     }
 }
 
-fn simulate(args: &RunArgs) -> anyhow::Result<RunRecord> {
+fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
     let scenario = Scenario::new(ScenarioConfig {
         slope_deg: args.slope,
         gravity_mps2: args.gravity,
@@ -95,14 +162,14 @@ fn simulate(args: &RunArgs) -> anyhow::Result<RunRecord> {
                 speed_mps: args.speed,
                 ..SlideParams::default()
             };
-            Ok(run_slide(&model, &scenario, params)?.record)
+            run_slide(&model, &scenario, params)
         }
         Mode::Walk => {
             let params = WalkParams {
                 speed_mps: args.speed,
                 ..WalkParams::default()
             };
-            Ok(run_walk(&model, &scenario, params)?.record)
+            run_walk(&model, &scenario, params)
         }
     }
 }

@@ -4,8 +4,9 @@
 //! the first sign of failure.
 
 use glissade_control::Controller;
-use glissade_cot::{cost_of_transport, joint_energy};
-use glissade_sim::{NUM_JOINTS, Observation, RobotModel, Scenario, StartState, World, WorldError};
+use glissade_cot::run_cot::joint_cot;
+use glissade_cot::signals::{SignalRow, Signals};
+use glissade_sim::{Leg, Observation, RobotModel, Scenario, StartState, World, WorldError};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -48,34 +49,50 @@ impl EpisodeSpec {
     }
 }
 
-/// The signals of the measured window, one row per physics step (what the CoT stage reads).
+/// The measured window, one row per physics step: the signal table the CoT stage reads,
+/// and the belly contact and trunk tilt the run's checks use.
 #[derive(Clone, Debug, Default)]
 pub struct RunLog {
-    /// Time stamps, s.
-    pub time: Vec<f64>,
-    /// Applied joint torques during the step ending at each time stamp, N m.
-    pub tau: Vec<[f64; NUM_JOINTS]>,
-    /// Joint velocities at each time stamp, rad/s.
-    pub qdot: Vec<[f64; NUM_JOINTS]>,
-    /// Distance along the ramp since the window opened, m.
-    pub distance: Vec<f64>,
-    /// Sideways displacement across the ramp since the window opened, m.
-    pub lateral: Vec<f64>,
-    /// Whether the belly shell (or trunk) touched the ramp at each time stamp.
+    /// Joint, foot and trunk signals, with the robot mass and gravity.
+    pub signals: Signals,
+    /// Whether the belly shell (or trunk) touched the ramp at each row.
     pub belly_contact: Vec<bool>,
-    /// Angle between the trunk's up axis and the ramp normal at each time stamp, degrees.
+    /// Angle between the trunk's up axis and the ramp normal at each row, degrees.
     pub tilt_deg: Vec<f64>,
 }
 
 impl RunLog {
-    fn push(&mut self, obs: &Observation, displacement: &Vector3<f64>, tilt_deg: f64) {
-        self.time.push(obs.time);
-        self.tau.push(obs.joints.tau);
-        self.qdot.push(obs.joints.qdot);
-        self.distance.push(displacement.x);
-        self.lateral.push(displacement.y);
+    fn push(
+        &mut self,
+        model: &RobotModel,
+        world: &World,
+        obs: &Observation,
+        displacement: &Vector3<f64>,
+    ) {
+        let to_base = obs.base.orientation.inverse();
+        let mut row = SignalRow {
+            time: obs.time,
+            q: obs.joints.q,
+            qdot: obs.joints.qdot,
+            tau: obs.joints.tau,
+            gravity_base: to_base * Vector3::new(0.0, 0.0, -self.signals.gravity),
+            base_displacement: *displacement,
+            ..SignalRow::default()
+        };
+        for leg in Leg::ALL {
+            let k = 3 * leg.index();
+            let q = [obs.joints.q[k], obs.joints.q[k + 1], obs.joints.q[k + 2]];
+            let qdot = Vector3::new(
+                obs.joints.qdot[k],
+                obs.joints.qdot[k + 1],
+                obs.joints.qdot[k + 2],
+            );
+            row.foot_force[leg.index()] = to_base * obs.feet[leg.index()].force;
+            row.foot_velocity[leg.index()] = model.leg(leg).foot_jacobian(&q) * qdot;
+        }
+        self.signals.rows.push(row);
         self.belly_contact.push(obs.belly.in_contact);
-        self.tilt_deg.push(tilt_deg);
+        self.tilt_deg.push(tilt_deg(obs, world));
     }
 }
 
@@ -126,6 +143,8 @@ pub fn run_episode(
 ) -> Result<Episode, WorldError> {
     let mut world = World::new(model, scenario, start)?;
     let mut log = RunLog::default();
+    log.signals.mass = model.total_mass();
+    log.signals.gravity = scenario.gravity();
     let mut window_start: Option<(f64, Vector3<f64>)> = None;
     let mut status = RunStatus::Timeout;
     let mut failure = None;
@@ -151,13 +170,13 @@ pub fn run_episode(
         let after = world.observe();
         if controller.measuring() {
             let (t0, p0) = *window_start.get_or_insert((obs.time, obs.base.position));
-            if log.time.is_empty() {
+            if log.signals.rows.is_empty() {
                 // The window opens at the state before the first measured step.
-                log.push(&obs, &Vector3::zeros(), tilt);
+                log.push(model, &world, &obs, &Vector3::zeros());
             }
             let displacement = world.ramp().to_ramp(&(after.base.position - p0));
             let d = displacement.x;
-            log.push(&after, &displacement, tilt_deg(&after, &world));
+            log.push(model, &world, &after, &displacement);
             if d >= spec.distance {
                 status = RunStatus::Ok;
                 break;
@@ -176,19 +195,14 @@ pub fn run_episode(
             break;
         }
     }
-    let energy = if log.time.len() > 1 {
-        joint_energy(&log.time, &log.tau, &log.qdot).unwrap_or(f64::NAN)
-    } else {
-        0.0
-    };
-    let duration = match (log.time.first(), log.time.last()) {
-        (Some(a), Some(b)) => b - a,
-        _ => 0.0,
-    };
-    let distance = log.distance.last().copied().unwrap_or(0.0);
+    // Energy, distance and duration come from the log, through the CoT stage.
+    let measured = joint_cot(&log.signals, None).ok();
+    let energy = measured.map_or(0.0, |m| m.energy_j);
+    let duration = measured.map_or(0.0, |m| m.duration_s);
+    let distance = measured.map_or(0.0, |m| m.distance_m);
     let mass = model.total_mass();
-    let cot = if status == RunStatus::Ok && energy.is_finite() {
-        cost_of_transport(energy, mass, scenario.gravity(), distance)
+    let cot = if status == RunStatus::Ok {
+        measured.and_then(|m| m.cot)
     } else {
         None
     };

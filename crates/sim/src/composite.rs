@@ -19,7 +19,7 @@ pub struct CompositeBody {
 }
 
 /// Pose of every link frame of one leg in the base frame: hip, thigh, calf, foot.
-fn leg_link_frames(
+pub(crate) fn leg_link_frames(
     model: &RobotModel,
     leg: Leg,
     q: &[f64; 3],

@@ -15,6 +15,7 @@ pub mod friction;
 mod ground;
 pub mod kinematics;
 pub mod leg;
+pub mod leg_dynamics;
 mod model_error;
 pub mod observation;
 pub mod ramp;

@@ -1,0 +1,275 @@
+//! The signal table of one run, one row per logged step: the format `glissade run --signals`
+//! writes and the CoT stage reads.
+//!
+//! Columns (units in the names): `time_s`; per joint (`LF_HAA` ... `RH_KFE`) `q_<j>_rad`,
+//! `qdot_<j>_radps`, `tau_<j>_Nm` (applied torque); per foot (`LF` ... `RH`) the ground force
+//! on the foot `force_<leg>_{x,y,z}_N` and the foot velocity relative to the trunk
+//! `footvel_<leg>_{x,y,z}_mps`, both in the trunk frame; gravity in the trunk frame
+//! `gravity_base_{x,y,z}_mps2`; the trunk displacement from the start in the ramp frame
+//! `base_along_m` (downhill), `base_across_m`, `base_normal_m`; and the constants `mass_kg`
+//! and `gravity_mps2`.
+
+use std::path::Path;
+
+use glissade_sim::leg::joint_names;
+use glissade_sim::{Leg, NUM_JOINTS};
+use nalgebra::Vector3;
+use polars::prelude::*;
+
+use crate::table_error::TableError;
+
+/// One row of the signal table.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SignalRow {
+    /// Time, s.
+    pub time: f64,
+    /// Joint angles, rad.
+    pub q: [f64; NUM_JOINTS],
+    /// Joint velocities, rad/s.
+    pub qdot: [f64; NUM_JOINTS],
+    /// Applied joint torques, N m.
+    pub tau: [f64; NUM_JOINTS],
+    /// Ground force on each foot, trunk frame, N.
+    pub foot_force: [Vector3<f64>; 4],
+    /// Foot velocity relative to the trunk, trunk frame, m/s.
+    pub foot_velocity: [Vector3<f64>; 4],
+    /// Gravity in the trunk frame, m/s^2.
+    pub gravity_base: Vector3<f64>,
+    /// Trunk displacement from the start: along (downhill), across, normal to the ramp, m.
+    pub base_displacement: Vector3<f64>,
+}
+
+/// A whole signal table with its constants.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Signals {
+    /// The rows, in time order.
+    pub rows: Vec<SignalRow>,
+    /// Robot mass, kg.
+    pub mass: f64,
+    /// Gravity magnitude, m/s^2.
+    pub gravity: f64,
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+fn vector_columns(prefix: &str, leg: Leg, unit: &str) -> [String; 3] {
+    AXES.map(|a| format!("{prefix}_{}_{a}_{unit}", leg.name()))
+}
+
+/// Names of every column, in the order they are written.
+pub fn column_names() -> Vec<String> {
+    let joints = joint_names();
+    let mut names = vec!["time_s".to_string()];
+    names.extend(joints.iter().map(|j| format!("q_{j}_rad")));
+    names.extend(joints.iter().map(|j| format!("qdot_{j}_radps")));
+    names.extend(joints.iter().map(|j| format!("tau_{j}_Nm")));
+    for leg in Leg::ALL {
+        names.extend(vector_columns("force", leg, "N"));
+    }
+    for leg in Leg::ALL {
+        names.extend(vector_columns("footvel", leg, "mps"));
+    }
+    names.extend(AXES.map(|a| format!("gravity_base_{a}_mps2")));
+    names.extend(
+        [
+            "base_along_m",
+            "base_across_m",
+            "base_normal_m",
+            "mass_kg",
+            "gravity_mps2",
+        ]
+        .map(String::from),
+    );
+    names
+}
+
+fn row_values(row: &SignalRow, mass: f64, gravity: f64) -> Vec<f64> {
+    let mut v = vec![row.time];
+    v.extend(row.q);
+    v.extend(row.qdot);
+    v.extend(row.tau);
+    for f in &row.foot_force {
+        v.extend(f.iter());
+    }
+    for f in &row.foot_velocity {
+        v.extend(f.iter());
+    }
+    v.extend(row.gravity_base.iter());
+    v.extend(row.base_displacement.iter());
+    v.extend([mass, gravity]);
+    v
+}
+
+impl Signals {
+    /// The table as a polars DataFrame.
+    pub fn to_frame(&self) -> Result<DataFrame, TableError> {
+        let names = column_names();
+        let values: Vec<Vec<f64>> = self
+            .rows
+            .iter()
+            .map(|r| row_values(r, self.mass, self.gravity))
+            .collect();
+        let columns: Vec<Column> = names
+            .iter()
+            .enumerate()
+            .map(|(c, name)| {
+                Column::new(
+                    name.as_str().into(),
+                    values.iter().map(|row| row[c]).collect::<Vec<f64>>(),
+                )
+            })
+            .collect();
+        DataFrame::new(columns).map_err(|e| TableError::Io {
+            path: "<frame>".into(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Reads and validates a DataFrame: every column present, Float64, finite, time strictly
+    /// increasing.
+    pub fn from_frame(frame: &DataFrame) -> Result<Self, TableError> {
+        if frame.height() == 0 {
+            return Err(TableError::Empty { rows: 0 });
+        }
+        let names = column_names();
+        let mut columns: Vec<Vec<f64>> = Vec::with_capacity(names.len());
+        for name in &names {
+            columns.push(float_column(frame, name)?);
+        }
+        let time = &columns[0];
+        for row in 1..time.len() {
+            if time[row] <= time[row - 1] {
+                return Err(TableError::NonMonotonicTime { row });
+            }
+        }
+        let rows = (0..frame.height())
+            .map(|r| {
+                let get = |c: usize| columns[c][r];
+                let j =
+                    |base: usize| -> [f64; NUM_JOINTS] { std::array::from_fn(|i| get(base + i)) };
+                let v = |base: usize| Vector3::new(get(base), get(base + 1), get(base + 2));
+                let force0 = 1 + 3 * NUM_JOINTS;
+                let vel0 = force0 + 12;
+                let grav0 = vel0 + 12;
+                SignalRow {
+                    time: get(0),
+                    q: j(1),
+                    qdot: j(1 + NUM_JOINTS),
+                    tau: j(1 + 2 * NUM_JOINTS),
+                    foot_force: std::array::from_fn(|i| v(force0 + 3 * i)),
+                    foot_velocity: std::array::from_fn(|i| v(vel0 + 3 * i)),
+                    gravity_base: v(grav0),
+                    base_displacement: v(grav0 + 3),
+                }
+            })
+            .collect();
+        let n = names.len();
+        Ok(Self {
+            rows,
+            mass: columns[n - 2][0],
+            gravity: columns[n - 1][0],
+        })
+    }
+
+    /// Writes the table as CSV or Parquet (by extension), atomically (temporary file, rename).
+    pub fn write(&self, path: &Path) -> Result<(), TableError> {
+        let mut frame = self.to_frame()?;
+        write_frame(&mut frame, path)
+    }
+
+    /// Reads a CSV or Parquet signal table (by extension).
+    pub fn read(path: &Path) -> Result<Self, TableError> {
+        Self::from_frame(&read_frame(path)?)
+    }
+}
+
+/// A column as f64 values; integer columns (a CSV with whole numbers) are widened.
+pub fn float_column(frame: &DataFrame, name: &str) -> Result<Vec<f64>, TableError> {
+    let column = frame.column(name).map_err(|_| TableError::MissingColumn {
+        column: name.to_string(),
+    })?;
+    let series = column.as_materialized_series();
+    let dtype = series.dtype().clone();
+    if !dtype.is_primitive_numeric() {
+        return Err(TableError::WrongType {
+            column: name.to_string(),
+            found: dtype.to_string(),
+            expected: "a number",
+        });
+    }
+    let cast = series
+        .cast(&DataType::Float64)
+        .map_err(|e| TableError::WrongType {
+            column: name.to_string(),
+            found: e.to_string(),
+            expected: "f64",
+        })?;
+    let values = cast.f64().map_err(|_| TableError::WrongType {
+        column: name.to_string(),
+        found: dtype.to_string(),
+        expected: "f64",
+    })?;
+    values
+        .into_iter()
+        .enumerate()
+        .map(|(row, v)| match v {
+            Some(x) if x.is_finite() => Ok(x),
+            _ => Err(TableError::NotFinite {
+                column: name.to_string(),
+                row,
+            }),
+        })
+        .collect()
+}
+
+fn io_error(path: &Path, e: impl std::fmt::Display) -> TableError {
+    TableError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn is_parquet(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
+}
+
+/// Writes a frame as CSV or Parquet (by extension) through a temporary file and a rename, so
+/// that a reader never sees half a file.
+pub fn write_frame(frame: &mut DataFrame, path: &Path) -> Result<(), TableError> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
+    ));
+    {
+        let file = std::fs::File::create(&tmp).map_err(|e| io_error(&tmp, e))?;
+        if is_parquet(path) {
+            ParquetWriter::new(file)
+                .finish(frame)
+                .map_err(|e| io_error(path, e))?;
+        } else {
+            let mut file = file;
+            CsvWriter::new(&mut file)
+                .include_header(true)
+                .finish(frame)
+                .map_err(|e| io_error(path, e))?;
+        }
+    }
+    std::fs::rename(&tmp, path).map_err(|e| io_error(path, e))
+}
+
+/// Reads a CSV or Parquet file (by extension) into a frame.
+pub fn read_frame(path: &Path) -> Result<DataFrame, TableError> {
+    if is_parquet(path) {
+        let file = std::fs::File::open(path).map_err(|e| io_error(path, e))?;
+        ParquetReader::new(file)
+            .finish()
+            .map_err(|e| io_error(path, e))
+    } else {
+        CsvReadOptions::default()
+            .with_has_header(true)
+            .try_into_reader_with_file_path(Some(path.to_path_buf()))
+            .and_then(|r| r.finish())
+            .map_err(|e| io_error(path, e))
+    }
+}

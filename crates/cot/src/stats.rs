@@ -1,0 +1,273 @@
+//! From the run table to per-condition statistics: mean, standard deviation and 95 %
+//! confidence interval (Student t) of the CoT over the runs that succeeded; failed runs are
+//! counted, never averaged.
+
+use polars::prelude::*;
+use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+use crate::signals::float_column;
+use crate::table_error::TableError;
+
+/// One run as the statistics see it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOutcome {
+    /// `walk` or `slide`.
+    pub mode: String,
+    /// Ramp inclination, degrees.
+    pub slope_deg: f64,
+    /// Commanded speed, m/s.
+    pub speed_mps: f64,
+    /// Torso static friction.
+    pub mu_s: f64,
+    /// CoT of an ok run; `None` for a failed one.
+    pub cot: Option<f64>,
+}
+
+/// Statistics of one condition (mode, slope, speed, mu_s).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ConditionStats {
+    /// Mode.
+    pub mode: String,
+    /// Slope, degrees.
+    pub slope_deg: f64,
+    /// Speed, m/s.
+    pub speed_mps: f64,
+    /// Torso static friction.
+    pub mu_s: f64,
+    /// Runs with status ok.
+    pub n_ok: usize,
+    /// Runs that failed.
+    pub n_failed: usize,
+    /// Mean CoT of the ok runs.
+    pub cot_mean: Option<f64>,
+    /// Sample standard deviation (n - 1).
+    pub cot_std: Option<f64>,
+    /// Lower end of the 95 % confidence interval of the mean.
+    pub cot_ci95_low: Option<f64>,
+    /// Upper end.
+    pub cot_ci95_high: Option<f64>,
+    /// The ok runs' CoT values, in run order (for the bootstrap).
+    #[serde(skip)]
+    pub samples: Vec<f64>,
+}
+
+/// Reads the run outcomes from a runs table (columns `mode`, `slope_deg`, `speed_mps`,
+/// `mu_s`, `status`, `cot`; `cot` may be null for failed runs).
+pub fn outcomes_from_frame(frame: &DataFrame) -> Result<Vec<RunOutcome>, TableError> {
+    if frame.height() == 0 {
+        return Err(TableError::Empty { rows: 0 });
+    }
+    let text = |name: &str| -> Result<Vec<String>, TableError> {
+        let column = frame.column(name).map_err(|_| TableError::MissingColumn {
+            column: name.into(),
+        })?;
+        let strings = column.str().map_err(|_| TableError::WrongType {
+            column: name.into(),
+            found: column.dtype().to_string(),
+            expected: "text",
+        })?;
+        strings
+            .into_iter()
+            .enumerate()
+            .map(|(row, v)| {
+                v.map(str::to_string).ok_or(TableError::NotFinite {
+                    column: name.into(),
+                    row,
+                })
+            })
+            .collect()
+    };
+    let modes = text("mode")?;
+    let statuses = text("status")?;
+    let slope = float_column(frame, "slope_deg")?;
+    let speed = float_column(frame, "speed_mps")?;
+    let mu_s = float_column(frame, "mu_s")?;
+    let cot_column = frame.column("cot").map_err(|_| TableError::MissingColumn {
+        column: "cot".into(),
+    })?;
+    let cot_series = cot_column
+        .as_materialized_series()
+        .cast(&DataType::Float64)
+        .map_err(|_| TableError::WrongType {
+            column: "cot".into(),
+            found: cot_column.dtype().to_string(),
+            expected: "f64",
+        })?;
+    let cot = cot_series.f64().map_err(|_| TableError::WrongType {
+        column: "cot".into(),
+        found: cot_column.dtype().to_string(),
+        expected: "f64",
+    })?;
+    (0..frame.height())
+        .map(|row| {
+            let ok = statuses[row] == "ok";
+            let value = cot.get(row);
+            let cot = match (ok, value) {
+                (true, Some(c)) if c.is_finite() => Some(c),
+                (true, _) => {
+                    return Err(TableError::NotFinite {
+                        column: "cot".into(),
+                        row,
+                    });
+                }
+                (false, _) => None,
+            };
+            Ok(RunOutcome {
+                mode: modes[row].clone(),
+                slope_deg: slope[row],
+                speed_mps: speed[row],
+                mu_s: mu_s[row],
+                cot,
+            })
+        })
+        .collect()
+}
+
+/// Groups the runs by condition (in order of first appearance) and summarises each.
+pub fn condition_stats(runs: &[RunOutcome]) -> Vec<ConditionStats> {
+    let mut out: Vec<ConditionStats> = Vec::new();
+    for run in runs {
+        let found = out.iter_mut().find(|c| {
+            c.mode == run.mode
+                && c.slope_deg == run.slope_deg
+                && c.speed_mps == run.speed_mps
+                && c.mu_s == run.mu_s
+        });
+        let entry = match found {
+            Some(e) => e,
+            None => {
+                out.push(ConditionStats {
+                    mode: run.mode.clone(),
+                    slope_deg: run.slope_deg,
+                    speed_mps: run.speed_mps,
+                    mu_s: run.mu_s,
+                    n_ok: 0,
+                    n_failed: 0,
+                    cot_mean: None,
+                    cot_std: None,
+                    cot_ci95_low: None,
+                    cot_ci95_high: None,
+                    samples: Vec::new(),
+                });
+                out.last_mut().expect("just pushed")
+            }
+        };
+        match run.cot {
+            Some(c) => {
+                entry.n_ok += 1;
+                entry.samples.push(c);
+            }
+            None => entry.n_failed += 1,
+        }
+    }
+    for c in &mut out {
+        summarise(c);
+    }
+    out
+}
+
+fn summarise(c: &mut ConditionStats) {
+    let n = c.samples.len();
+    if n == 0 {
+        return;
+    }
+    let mean = c.samples.iter().sum::<f64>() / n as f64;
+    c.cot_mean = Some(mean);
+    if n < 2 {
+        return;
+    }
+    let var = c.samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    let std = var.sqrt();
+    c.cot_std = Some(std);
+    if let Ok(t) = StudentsT::new(0.0, 1.0, (n - 1) as f64) {
+        let half = t.inverse_cdf(0.975) * std / (n as f64).sqrt();
+        c.cot_ci95_low = Some(mean - half);
+        c.cot_ci95_high = Some(mean + half);
+    }
+}
+
+/// The statistics as a DataFrame (one row per condition).
+pub fn stats_frame(stats: &[ConditionStats]) -> Result<DataFrame, TableError> {
+    let opt = |f: fn(&ConditionStats) -> Option<f64>| -> Vec<Option<f64>> {
+        stats.iter().map(f).collect()
+    };
+    DataFrame::new(vec![
+        Column::new(
+            "mode".into(),
+            stats.iter().map(|c| c.mode.clone()).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "slope_deg".into(),
+            stats.iter().map(|c| c.slope_deg).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "speed_mps".into(),
+            stats.iter().map(|c| c.speed_mps).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "mu_s".into(),
+            stats.iter().map(|c| c.mu_s).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "n_ok".into(),
+            stats.iter().map(|c| c.n_ok as u32).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "n_failed".into(),
+            stats.iter().map(|c| c.n_failed as u32).collect::<Vec<_>>(),
+        ),
+        Column::new("cot_mean".into(), opt(|c| c.cot_mean)),
+        Column::new("cot_std".into(), opt(|c| c.cot_std)),
+        Column::new("cot_ci95_low".into(), opt(|c| c.cot_ci95_low)),
+        Column::new("cot_ci95_high".into(), opt(|c| c.cot_ci95_high)),
+    ])
+    .map_err(|e| TableError::Io {
+        path: "<conditions>".into(),
+        message: e.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(mode: &str, slope: f64, cot: Option<f64>) -> RunOutcome {
+        RunOutcome {
+            mode: mode.into(),
+            slope_deg: slope,
+            speed_mps: 0.2,
+            mu_s: 0.6,
+            cot,
+        }
+    }
+
+    #[test]
+    fn failed_runs_are_counted_not_averaged() {
+        let runs = vec![
+            run("walk", 0.0, Some(1.0)),
+            run("walk", 0.0, None),
+            run("walk", 0.0, Some(3.0)),
+            run("slide", 0.0, Some(2.0)),
+        ];
+        let stats = condition_stats(&runs);
+        assert_eq!(stats.len(), 2);
+        let walk = &stats[0];
+        assert_eq!((walk.n_ok, walk.n_failed), (2, 1));
+        assert_eq!(walk.cot_mean, Some(2.0));
+        assert!((walk.cot_std.expect("two samples") - 2f64.sqrt()).abs() < 1e-12);
+        // t(0.975, 1 dof) = 12.706: half width 12.706 * sqrt(2) / sqrt(2).
+        assert!((walk.cot_ci95_high.expect("ci") - 2.0 - 12.7062).abs() < 1e-3);
+        assert_eq!(stats[1].cot_std, None, "one sample has no spread");
+    }
+
+    #[test]
+    fn run_table_columns_are_checked() {
+        let frame = df!("mode" => ["walk"], "slope_deg" => [0.0], "speed_mps" => [0.2], "status" => ["ok"], "cot" => [1.0]).expect("frame");
+        let err = outcomes_from_frame(&frame).expect_err("mu_s missing");
+        assert!(err.to_string().contains("mu_s"), "{err}");
+        let bad = df!("mode" => ["walk"], "slope_deg" => [0.0], "speed_mps" => [0.2], "mu_s" => [0.6], "status" => ["ok"], "cot" => [f64::NAN]).expect("frame");
+        let err = outcomes_from_frame(&bad).expect_err("an ok run needs a CoT");
+        assert!(matches!(err, TableError::NotFinite { row: 0, .. }), "{err}");
+    }
+}
