@@ -1,5 +1,7 @@
 //! Command-line interface definition and dispatch.
 
+use std::path::PathBuf;
+
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use glissade_control::slide::SlideParams;
@@ -10,8 +12,13 @@ use crate::locomotion_run::{run_slide, run_walk};
 use glissade_cot::run_cot::{cartesian_cot, joint_cot};
 use glissade_cot::signals::Signals;
 
+use crate::analysis::{Analysis, analyse, write_tables};
 use crate::episode::Episode;
+use crate::figures::draw_figures;
 use crate::run_record::{Mode, RunRecord};
+use crate::summary::write_summary;
+use crate::sweep::{SweepOptions, load_runs, run_sweep};
+use crate::sweep_config::SweepConfig;
 
 /// Walk or slide? Energy cost of quadruped locomotion on lunar slopes.
 #[derive(Debug, Parser)]
@@ -35,6 +42,48 @@ pub enum Command {
     Run(RunArgs),
     /// Energy, distance and CoT of a run's signal table (CSV or Parquet).
     Cot(CotArgs),
+    /// Run the whole experiment (default: the embedded SPEC protocol) and write the tables,
+    /// figures and summary.
+    Sweep(SweepArgs),
+    /// Rebuild the tables and the summary from a sweep's saved runs.
+    Analyze {
+        /// The sweep's output folder.
+        dir: PathBuf,
+    },
+    /// Redraw the figures (and the summary) from a sweep's saved runs.
+    Plot {
+        /// The sweep's output folder.
+        dir: PathBuf,
+    },
+}
+
+/// Arguments of `glissade sweep`.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// A sweep configuration (TOML; see configs/sweep.toml) instead of the embedded default.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+    /// Repetitions per condition (overrides the configuration).
+    #[arg(long)]
+    pub reps: Option<usize>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// A small smoke grid (2 slopes, 2 repetitions, 0.5 m).
+    #[arg(long, conflicts_with = "config")]
+    pub quick: bool,
+    /// Continue an interrupted sweep in --out without redoing finished runs.
+    #[arg(long)]
+    pub resume: bool,
+    /// Keep every run's signal table under OUT/logs/ (Parquet).
+    #[arg(long)]
+    pub log: bool,
+    /// Stop after this many new runs (a staged sweep; continue with --resume).
+    #[arg(long)]
+    pub stop_after: Option<usize>,
 }
 
 /// Arguments of `glissade cot`.
@@ -123,6 +172,26 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Command::Sweep(args) => sweep(&args),
+        Command::Analyze { dir } => {
+            let (config, runs, analysis) = load_and_analyse(&dir)?;
+            write_tables(&dir, &runs, &analysis)?;
+            write_summary(&dir, &config, &analysis)?;
+            println!(
+                "{} runs ({} failed) analysed into {}",
+                analysis.runs,
+                analysis.failed,
+                dir.display()
+            );
+            Ok(())
+        }
+        Command::Plot { dir } => {
+            let (config, _, analysis) = load_and_analyse(&dir)?;
+            draw_figures(&dir, &analysis)?;
+            write_summary(&dir, &config, &analysis)?;
+            println!("figures written to {}", dir.display());
+            Ok(())
+        }
         Command::Cot(args) => {
             let signals = Signals::read(&args.file)?;
             let result = if args.cartesian {
@@ -145,6 +214,60 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
+    let mut config = if args.quick {
+        SweepConfig::quick()
+    } else if let Some(path) = &args.config {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        SweepConfig::from_toml(&text)?
+    } else {
+        SweepConfig::default_protocol()
+    };
+    if let Some(reps) = args.reps {
+        config.repetitions = reps;
+    }
+    config.validate()?;
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let options = SweepOptions {
+        out: args.out.clone(),
+        jobs,
+        resume: args.resume,
+        stop_after: args.stop_after,
+        keep_logs: args.log,
+        progress: true,
+    };
+    let started = std::time::Instant::now();
+    let done = run_sweep(&config, &options)?;
+    let (_, runs, analysis) = load_and_analyse(&args.out)?;
+    write_tables(&args.out, &runs, &analysis)?;
+    draw_figures(&args.out, &analysis)?;
+    write_summary(&args.out, &config, &analysis)?;
+    println!(
+        "{done} runs in {:.0} s; {} of {} planned runs saved ({} failed); results in {}",
+        started.elapsed().as_secs_f64(),
+        analysis.runs,
+        crate::sweep::plan(&config).len(),
+        analysis.failed,
+        args.out.display()
+    );
+    Ok(())
+}
+
+fn load_and_analyse(
+    dir: &std::path::Path,
+) -> anyhow::Result<(SweepConfig, Vec<crate::sweep::SavedRun>, Analysis)> {
+    let path = dir.join("config.toml");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("{} is not a sweep folder (no config.toml)", dir.display()))?;
+    let config = SweepConfig::from_toml(&text)?;
+    let runs = load_runs(&config, dir)?;
+    let analysis = analyse(&config, &runs);
+    Ok((config, runs, analysis))
 }
 
 fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {

@@ -34,7 +34,11 @@ impl EpisodeSpec {
     /// The default protocol: 2 m, and a timeout of five times the time the commanded speed
     /// needs (at least 60 s).
     pub fn new(mode: Mode, speed: f64) -> Self {
-        let distance = 2.0;
+        Self::with_distance(mode, speed, 2.0)
+    }
+
+    /// The protocol for another distance, with the same timeout rule.
+    pub fn with_distance(mode: Mode, speed: f64, distance: f64) -> Self {
         let timeout = if speed > 0.0 {
             (5.0 * distance / speed).max(60.0)
         } else {

@@ -1,0 +1,95 @@
+//! `summary.md`: the figures and the tables of a sweep together, with the configuration and
+//! the version that produced them.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use glissade_cot::crossing::Verdict;
+
+use crate::analysis::Analysis;
+use crate::figures::FIGURES;
+use crate::sweep::write_atomically;
+use crate::sweep_config::SweepConfig;
+
+fn cell(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".to_string(), |x| format!("{x:.digits$}"))
+}
+
+/// Writes `summary.md` into `out`.
+pub fn write_summary(out: &Path, config: &SweepConfig, analysis: &Analysis) -> anyhow::Result<()> {
+    let mut s = String::new();
+    writeln!(s, "# glissade sweep\n")?;
+    writeln!(
+        s,
+        "glissade {} — {} runs, {} failed (failed runs are counted, never averaged).\n",
+        env!("CARGO_PKG_VERSION"),
+        analysis.runs,
+        analysis.failed
+    )?;
+    writeln!(s, "## Transition angles\n")?;
+    writeln!(
+        s,
+        "| walking speed (m/s) | mu_s | verdict | alpha* (deg) | direction | bootstrap std (deg) | 95 % interval (deg) | support |"
+    )?;
+    writeln!(s, "|---|---|---|---|---|---|---|---|")?;
+    for p in &analysis.pairs {
+        match &p.verdict {
+            Verdict::Crossings(crossings) => {
+                for c in crossings {
+                    writeln!(
+                        s,
+                        "| {} | {} | {} | {:.2} | {:?} | {} | {} .. {} | {:.2} |",
+                        p.speed_mps,
+                        p.mu_s,
+                        p.verdict.label(),
+                        c.angle_deg,
+                        c.direction,
+                        cell(c.std_deg, 2),
+                        cell(c.ci95_low_deg, 2),
+                        cell(c.ci95_high_deg, 2),
+                        c.support
+                    )?;
+                }
+            }
+            other => writeln!(
+                s,
+                "| {} | {} | {} | - | - | - | - | - |",
+                p.speed_mps,
+                p.mu_s,
+                other.label()
+            )?,
+        }
+    }
+    writeln!(s, "\n## Figures\n")?;
+    for f in FIGURES {
+        writeln!(s, "![{f}]({f}.png)\n")?;
+    }
+    writeln!(s, "## Conditions\n")?;
+    writeln!(
+        s,
+        "| mode | slope (deg) | speed (m/s) | mu_s | ok | failed | CoT mean | CoT std | 95 % CI |"
+    )?;
+    writeln!(s, "|---|---|---|---|---|---|---|---|---|")?;
+    for c in &analysis.conditions {
+        writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} .. {} |",
+            c.mode,
+            c.slope_deg,
+            c.speed_mps,
+            c.mu_s,
+            c.n_ok,
+            c.n_failed,
+            cell(c.cot_mean, 4),
+            cell(c.cot_std, 4),
+            cell(c.cot_ci95_low, 4),
+            cell(c.cot_ci95_high, 4)
+        )?;
+    }
+    writeln!(
+        s,
+        "\nWalking runs carry the scenario's default torso friction (mu_s 0.6); it plays no part in walking.\n"
+    )?;
+    writeln!(s, "## Configuration\n\n```toml\n{}```", config.to_toml())?;
+    write_atomically(&out.join("summary.md"), s.as_bytes())
+}

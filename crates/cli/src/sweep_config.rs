@@ -1,0 +1,261 @@
+//! The sweep's configuration: plain data read from TOML (the embedded default is
+//! `configs/sweep.toml`), validated before any run starts.
+
+use serde::{Deserialize, Serialize};
+
+const DEFAULT: &str = include_str!("../../../configs/sweep.toml");
+
+/// The walking block of the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkGrid {
+    /// Slopes, degrees.
+    pub slopes_deg: Vec<f64>,
+    /// Commanded speeds, m/s.
+    pub speeds_mps: Vec<f64>,
+}
+
+/// The sliding block of the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlideGrid {
+    /// Slopes, degrees.
+    pub slopes_deg: Vec<f64>,
+    /// Torso static friction coefficients.
+    pub mu_s: Vec<f64>,
+    /// Commanded speed of the sliding gait, m/s.
+    pub speed_mps: f64,
+}
+
+/// Which (speed, mu_s) pairs are compared.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Comparison {
+    /// Walking speeds, m/s.
+    pub speeds_mps: Vec<f64>,
+    /// Sliding mu_s values.
+    pub mu_s: Vec<f64>,
+    /// Bootstrap replicates.
+    pub bootstrap_replicates: usize,
+}
+
+/// The whole sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepConfig {
+    /// Seed of repetition 0.
+    pub seed: u64,
+    /// Repetitions per condition.
+    pub repetitions: usize,
+    /// Distance per run, m.
+    pub distance_m: f64,
+    /// Gravity, m/s^2.
+    pub gravity_mps2: f64,
+    /// Walking grid.
+    pub walk: WalkGrid,
+    /// Sliding grid.
+    pub slide: SlideGrid,
+    /// Comparison pairs.
+    pub comparison: Comparison,
+}
+
+/// A configuration that cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// Not TOML, an unknown key, a missing key or a wrong type.
+    #[error("sweep configuration: {0}")]
+    Parse(String),
+    /// A value out of range.
+    #[error("sweep configuration key `{key}` = {value} is invalid; allowed: {allowed}")]
+    Invalid {
+        /// Dotted key.
+        key: &'static str,
+        /// Its value.
+        value: String,
+        /// What is accepted.
+        allowed: &'static str,
+    },
+}
+
+impl SweepConfig {
+    /// The embedded default protocol.
+    pub fn default_protocol() -> Self {
+        Self::from_toml(DEFAULT).expect("the embedded configs/sweep.toml is valid")
+    }
+
+    /// The text of the embedded default.
+    pub fn default_text() -> &'static str {
+        DEFAULT
+    }
+
+    /// A small smoke grid: two slopes, one speed, two friction values, two repetitions,
+    /// 0.5 m per run.
+    pub fn quick() -> Self {
+        let mut c = Self::default_protocol();
+        c.repetitions = 2;
+        c.distance_m = 0.5;
+        c.walk.slopes_deg = vec![0.0, 30.0];
+        c.walk.speeds_mps = vec![0.2];
+        c.slide.slopes_deg = vec![0.0, 30.0];
+        c.slide.mu_s = vec![0.4, 0.8];
+        c.comparison.speeds_mps = vec![0.2];
+        c.comparison.mu_s = vec![0.4, 0.8];
+        c.comparison.bootstrap_replicates = 200;
+        c
+    }
+
+    /// Parses and validates TOML text.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks every value; the error names the first offending key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let invalid = |key, value: String, allowed| {
+            Err(ConfigError::Invalid {
+                key,
+                value,
+                allowed,
+            })
+        };
+        if self.repetitions == 0 || self.repetitions > 1000 {
+            return invalid("repetitions", self.repetitions.to_string(), "1 to 1000");
+        }
+        if !(self.distance_m.is_finite() && self.distance_m > 0.0 && self.distance_m <= 20.0) {
+            return invalid("distance_m", self.distance_m.to_string(), "0 < d <= 20 m");
+        }
+        if !(self.gravity_mps2.is_finite() && self.gravity_mps2 > 0.0) {
+            return invalid(
+                "gravity_mps2",
+                self.gravity_mps2.to_string(),
+                "a positive value in m/s^2",
+            );
+        }
+        let slopes_ok = |v: &[f64]| v.iter().all(|s| s.is_finite() && (0.0..60.0).contains(s));
+        let list = |v: &[f64]| format!("{v:?}");
+        if self.walk.slopes_deg.is_empty() || !slopes_ok(&self.walk.slopes_deg) {
+            return invalid(
+                "walk.slopes_deg",
+                list(&self.walk.slopes_deg),
+                "a non-empty list of slopes in [0, 60) degrees",
+            );
+        }
+        if self.walk.speeds_mps.is_empty()
+            || self
+                .walk
+                .speeds_mps
+                .iter()
+                .any(|v| !(v.is_finite() && *v > 0.0 && *v <= 1.0))
+        {
+            return invalid(
+                "walk.speeds_mps",
+                list(&self.walk.speeds_mps),
+                "a non-empty list of speeds in (0, 1] m/s",
+            );
+        }
+        if self.slide.slopes_deg.is_empty() || !slopes_ok(&self.slide.slopes_deg) {
+            return invalid(
+                "slide.slopes_deg",
+                list(&self.slide.slopes_deg),
+                "a non-empty list of slopes in [0, 60) degrees",
+            );
+        }
+        if self.slide.mu_s.is_empty()
+            || self
+                .slide
+                .mu_s
+                .iter()
+                .any(|m| !(m.is_finite() && *m > 0.0 && *m <= 2.0))
+        {
+            return invalid(
+                "slide.mu_s",
+                list(&self.slide.mu_s),
+                "a non-empty list of coefficients in (0, 2]",
+            );
+        }
+        if !(self.slide.speed_mps.is_finite()
+            && self.slide.speed_mps > 0.0
+            && self.slide.speed_mps <= 1.0)
+        {
+            return invalid(
+                "slide.speed_mps",
+                self.slide.speed_mps.to_string(),
+                "(0, 1] m/s",
+            );
+        }
+        if self
+            .comparison
+            .speeds_mps
+            .iter()
+            .any(|v| !self.walk.speeds_mps.contains(v))
+        {
+            return invalid(
+                "comparison.speeds_mps",
+                list(&self.comparison.speeds_mps),
+                "speeds listed in walk.speeds_mps",
+            );
+        }
+        if self
+            .comparison
+            .mu_s
+            .iter()
+            .any(|m| !self.slide.mu_s.contains(m))
+        {
+            return invalid(
+                "comparison.mu_s",
+                list(&self.comparison.mu_s),
+                "values listed in slide.mu_s",
+            );
+        }
+        if self.comparison.bootstrap_replicates == 0
+            || self.comparison.bootstrap_replicates > 100_000
+        {
+            return invalid(
+                "comparison.bootstrap_replicates",
+                self.comparison.bootstrap_replicates.to_string(),
+                "1 to 100000",
+            );
+        }
+        Ok(())
+    }
+
+    /// The configuration as TOML (saved next to the results).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_protocol_is_the_spec_grid() {
+        let c = SweepConfig::default_protocol();
+        assert_eq!(
+            c.walk.slopes_deg.len() * c.walk.speeds_mps.len() * c.repetitions,
+            240
+        );
+        assert_eq!(
+            c.slide.slopes_deg.len() * c.slide.mu_s.len() * c.repetitions,
+            400
+        );
+        assert_eq!(SweepConfig::from_toml(&c.to_toml()).expect("round trip"), c);
+    }
+
+    #[test]
+    fn bad_configurations_name_the_key() {
+        let unknown = format!("{}\nrepetitons = 3\n", SweepConfig::default_text());
+        let err = SweepConfig::from_toml(&unknown).expect_err("unknown key");
+        assert!(err.to_string().contains("repetitons"), "{err}");
+        let empty =
+            SweepConfig::default_text().replace("mu_s = [0.4, 0.5, 0.6, 0.7, 0.8]", "mu_s = []");
+        let err = SweepConfig::from_toml(&empty).expect_err("empty grid");
+        assert!(err.to_string().contains("slide.mu_s"), "{err}");
+        let steep = SweepConfig::default_text().replacen("30.0, 35.0]", "30.0, 65.0]", 1);
+        let err = SweepConfig::from_toml(&steep).expect_err("out of range");
+        assert!(err.to_string().contains("walk.slopes_deg"), "{err}");
+    }
+}
