@@ -6,7 +6,9 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glissade::cli::locomotion_run::run_walk;
+use glissade::cli::episode::EpisodeSpec;
+use glissade::cli::locomotion_run::{BagLog, ControllerParams, run_mode_logged, run_walk};
+use glissade::cli::run_record::Mode;
 use glissade::control::walk::WalkParams;
 use glissade::sim::{RobotModel, Scenario, ScenarioConfig};
 
@@ -29,6 +31,26 @@ fn walk_run(c: &mut Criterion) {
     group.bench_function("20deg_0.2mps_2m", |b| {
         b.iter(|| run_walk(&model, &scenario, WalkParams::default()).expect("run"))
     });
+    // The same run logged as a ROS 2 bag at every step: the logging overhead.
+    let bag = std::env::temp_dir().join(format!("glissade-bench-{}.mcap", std::process::id()));
+    let spec = EpisodeSpec::new(Mode::Walk, 0.2);
+    let params = ControllerParams::default();
+    group.bench_function("20deg_0.2mps_2m_logged", |b| {
+        b.iter(|| {
+            run_mode_logged(
+                &model,
+                &scenario,
+                &params,
+                &spec,
+                Some(BagLog {
+                    path: &bag,
+                    every: 1,
+                }),
+            )
+            .expect("run")
+        })
+    });
+    let _ = std::fs::remove_file(&bag);
     group.finish();
 }
 

@@ -8,9 +8,12 @@ use glissade_control::slide::SlideParams;
 use glissade_control::walk::WalkParams;
 use glissade_sim::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig, joint_name};
 
-use crate::locomotion_run::{run_slide, run_walk};
+use crate::episode::EpisodeSpec;
+use crate::locomotion_run::{BagLog, ControllerParams, run_mode_logged};
+use glissade_cot::bag_signals::signals_from_bag;
 use glissade_cot::run_cot::{cartesian_cot, joint_cot};
 use glissade_cot::signals::Signals;
+use glissade_sim::bag::read_bag;
 
 use crate::analysis::{Analysis, analyse, write_tables};
 use crate::episode::Episode;
@@ -45,6 +48,8 @@ pub enum Command {
     /// Run the whole experiment (default: the embedded SPEC protocol) and write the tables,
     /// figures and summary.
     Sweep(SweepArgs),
+    /// Export a run's bag as the signal table (one row per logged step of the measured window).
+    Export(ExportArgs),
     /// Rebuild the tables and the summary from a sweep's saved runs.
     Analyze {
         /// The sweep's output folder.
@@ -55,6 +60,19 @@ pub enum Command {
         /// The sweep's output folder.
         dir: PathBuf,
     },
+}
+
+/// Arguments of `glissade export`.
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// The run's bag (`glissade run --log`).
+    pub bag: PathBuf,
+    /// Write CSV here.
+    #[arg(long, required_unless_present = "parquet")]
+    pub csv: Option<PathBuf>,
+    /// Write Parquet here.
+    #[arg(long)]
+    pub parquet: Option<PathBuf>,
 }
 
 /// Arguments of `glissade sweep`.
@@ -78,7 +96,7 @@ pub struct SweepArgs {
     /// Continue an interrupted sweep in --out without redoing finished runs.
     #[arg(long)]
     pub resume: bool,
-    /// Keep every run's signal table under OUT/logs/ (Parquet).
+    /// Keep every run's ROS 2 bag under OUT/logs/ (MCAP, every step).
     #[arg(long)]
     pub log: bool,
     /// Stop after this many new runs (a staged sweep; continue with --resume).
@@ -89,7 +107,7 @@ pub struct SweepArgs {
 /// Arguments of `glissade cot`.
 #[derive(Debug, clap::Args)]
 pub struct CotArgs {
-    /// Signal table written by `glissade run --signals`.
+    /// Signal table written by `glissade run --signals` or `export`, or the run's `.mcap` bag.
     pub file: std::path::PathBuf,
     /// Rebuild joint torques and velocities from the foot forces and velocities
     /// (tau = J^T F + tau_free, qdot = J^-1 xdot) instead of using the joint signals.
@@ -143,6 +161,13 @@ pub struct RunArgs {
     /// Write the measured window's signal table here (.csv or .parquet).
     #[arg(long)]
     pub signals: Option<std::path::PathBuf>,
+    /// Log the whole run as a ROS 2 bag (MCAP) here.
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Log one physics step in this many (default 1: every step; energy is always
+    /// integrated at the full rate).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub log_every: u64,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -192,8 +217,26 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             println!("figures written to {}", dir.display());
             Ok(())
         }
+        Command::Export(args) => {
+            let model = RobotModel::aliengo().context("built-in robot model")?;
+            let signals = signals_from_bag(&model, &read_bag(&args.bag)?)?;
+            for path in args.csv.iter().chain(args.parquet.iter()) {
+                signals.write(path)?;
+                println!("{} rows written to {}", signals.rows.len(), path.display());
+            }
+            Ok(())
+        }
         Command::Cot(args) => {
-            let signals = Signals::read(&args.file)?;
+            let is_bag = args
+                .file
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
+            let signals = if is_bag {
+                let model = RobotModel::aliengo().context("built-in robot model")?;
+                signals_from_bag(&model, &read_bag(&args.file)?)?
+            } else {
+                Signals::read(&args.file)?
+            };
             let result = if args.cartesian {
                 let model = RobotModel::aliengo().context("built-in robot model")?;
                 cartesian_cot(&model, &signals, args.window)?
@@ -279,22 +322,22 @@ fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
         ..ScenarioConfig::default()
     })?;
     let model = RobotModel::aliengo().context("built-in robot model")?;
-    match args.mode {
-        Mode::Slide => {
-            let params = SlideParams {
-                speed_mps: args.speed,
-                ..SlideParams::default()
-            };
-            run_slide(&model, &scenario, params)
-        }
-        Mode::Walk => {
-            let params = WalkParams {
-                speed_mps: args.speed,
-                ..WalkParams::default()
-            };
-            run_walk(&model, &scenario, params)
-        }
-    }
+    let params = ControllerParams {
+        walk: WalkParams {
+            speed_mps: args.speed,
+            ..WalkParams::default()
+        },
+        slide: SlideParams {
+            speed_mps: args.speed,
+            ..SlideParams::default()
+        },
+    };
+    let spec = EpisodeSpec::new(args.mode, args.speed);
+    let log = args.log.as_deref().map(|path| BagLog {
+        path,
+        every: args.log_every as usize,
+    });
+    run_mode_logged(&model, &scenario, &params, &spec, log)
 }
 
 fn print_record(r: &RunRecord) {

@@ -6,6 +6,8 @@
 use glissade_control::Controller;
 use glissade_cot::run_cot::joint_cot;
 use glissade_cot::signals::{SignalRow, Signals};
+use glissade_sim::bag::messages::ControllerStateMsg;
+use glissade_sim::bag::{BagError, BagWriter};
 use glissade_sim::{Leg, Observation, RobotModel, Scenario, StartState, World, WorldError};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -145,6 +147,51 @@ pub fn run_episode(
     controller: &mut dyn Controller,
     spec: &EpisodeSpec,
 ) -> Result<Episode, WorldError> {
+    run_episode_logged(model, scenario, start, controller, spec, None).map_err(|e| match e {
+        EpisodeError::World(w) => w,
+        EpisodeError::Bag(b) => WorldError::Assembly(b.to_string()),
+    })
+}
+
+/// Why a logged episode failed to run (a failed *run* is a status, not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum EpisodeError {
+    /// The world could not be built.
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// The bag could not be written.
+    #[error(transparent)]
+    Bag(#[from] BagError),
+}
+
+fn controller_state(mode: Mode, controller: &dyn Controller) -> ControllerStateMsg {
+    let telemetry = controller.telemetry();
+    let stats = controller.mpc_stats();
+    ControllerStateMsg {
+        mode: match mode {
+            Mode::Walk => "walk".into(),
+            Mode::Slide => "slide".into(),
+        },
+        measuring: controller.measuring(),
+        gait_phase: telemetry.gait_phase.map_or(vec![-1.0; 4], |p| p.to_vec()),
+        mpc_solve_time_ms: telemetry.mpc_solve_time_ms,
+        mpc_status: telemetry.mpc_status.to_string(),
+        mpc_solves: stats.as_ref().map_or(0, |s| s.solves as u32),
+        mpc_failures: stats.as_ref().map_or(0, |s| s.failures as u32),
+        ..ControllerStateMsg::default()
+    }
+}
+
+/// [`run_episode`], also logging every step to `bag` (at the bag's rate). Energy is always
+/// integrated at the full physics rate, from the run's own log.
+pub fn run_episode_logged(
+    model: &RobotModel,
+    scenario: &Scenario,
+    start: &StartState,
+    controller: &mut dyn Controller,
+    spec: &EpisodeSpec,
+    mut bag: Option<&mut BagWriter>,
+) -> Result<Episode, EpisodeError> {
     let mut world = World::new(model, scenario, start)?;
     let mut log = RunLog::default();
     log.signals.mass = model.total_mass();
@@ -172,6 +219,9 @@ pub fn run_episode(
         world.apply(&tau);
         world.step();
         let after = world.observe();
+        if let Some(bag) = bag.as_deref_mut() {
+            bag.record(&after, &controller_state(spec.mode, controller))?;
+        }
         if controller.measuring() {
             let (t0, p0) = *window_start.get_or_insert((obs.time, obs.base.position));
             if log.signals.rows.is_empty() {

@@ -7,7 +7,12 @@ use glissade_control::switch::{ControllerSwitch, LocomotionMode};
 use glissade_control::walk::{WalkController, WalkParams};
 use glissade_sim::{RobotModel, Scenario, StartState};
 
-use crate::episode::{Episode, EpisodeSpec, perturb, run_episode};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use glissade_sim::bag::BagWriter;
+
+use crate::episode::{Episode, EpisodeSpec, perturb, run_episode, run_episode_logged};
 use crate::run_record::Mode;
 
 /// The controllers' parameters.
@@ -85,10 +90,49 @@ pub fn run_mode_with(
     params: &ControllerParams,
     spec: &EpisodeSpec,
 ) -> anyhow::Result<Episode> {
+    run_mode_logged(model, scenario, params, spec, None)
+}
+
+/// Where and how often to log a run as a ROS 2 bag.
+#[derive(Clone, Copy, Debug)]
+pub struct BagLog<'a> {
+    /// The `.mcap` file.
+    pub path: &'a Path,
+    /// Log one physics step in this many (1: every step).
+    pub every: usize,
+}
+
+/// [`run_mode_with`], logging the run to a bag when `log` is given.
+pub fn run_mode_logged(
+    model: &RobotModel,
+    scenario: &Scenario,
+    params: &ControllerParams,
+    spec: &EpisodeSpec,
+    log: Option<BagLog>,
+) -> anyhow::Result<Episode> {
     let mut switch = controller_switch(model, scenario, params, spec.mode)?;
     let start = nominal_start(model, &switch, scenario);
     let controller: &mut dyn Controller = &mut switch;
-    Ok(run_episode(model, scenario, &start, controller, spec)?)
+    let Some(log) = log else {
+        return Ok(run_episode(model, scenario, &start, controller, spec)?);
+    };
+    let mut metadata = BTreeMap::new();
+    let mut put = |k: &str, v: String| {
+        metadata.insert(k.to_string(), v);
+    };
+    put("mode", format!("{:?}", spec.mode).to_lowercase());
+    put("slope_deg", scenario.config().slope_deg.to_string());
+    put("gravity_mps2", scenario.gravity().to_string());
+    put("mass_kg", model.total_mass().to_string());
+    put("mu_s", scenario.mu_s().to_string());
+    put("mu_d", scenario.mu_d().to_string());
+    put("seed", scenario.seed().to_string());
+    put("time_step_s", scenario.time_step().to_string());
+    put("log_every_steps", log.every.to_string());
+    let mut bag = BagWriter::create(log.path, &metadata, log.every)?;
+    let episode = run_episode_logged(model, scenario, &start, controller, spec, Some(&mut bag))?;
+    bag.finish()?;
+    Ok(episode)
 }
 
 /// A sliding run with `params` and the default protocol.

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::episode::EpisodeSpec;
-use crate::locomotion_run::{ControllerParams, run_mode_with};
+use crate::locomotion_run::{BagLog, ControllerParams, run_mode_logged};
 use crate::run_record::{Mode, RunRecord, RunStatus};
 use crate::sweep_config::SweepConfig;
 
@@ -99,7 +99,7 @@ pub struct SweepOptions {
     pub resume: bool,
     /// Stop after this many new runs (for staged sweeps).
     pub stop_after: Option<usize>,
-    /// Keep every run's signal table (Parquet) under `out/logs/`.
+    /// Keep every run's ROS 2 bag (MCAP) under `out/logs/`.
     pub keep_logs: bool,
     /// Show a progress bar.
     pub progress: bool,
@@ -215,12 +215,13 @@ fn execute(
         },
     };
     let spec = EpisodeSpec::with_distance(run.mode, run.speed_mps, config.distance_m);
-    let episode = run_mode_with(model, &scenario, &params, &spec)
+    let bag_path = options.out.join("logs").join(format!("{}.mcap", run.id));
+    let log = options.keep_logs.then(|| BagLog {
+        path: &bag_path,
+        every: 1,
+    });
+    let episode = run_mode_logged(model, &scenario, &params, &spec, log)
         .with_context(|| format!("run {}", run.id))?;
-    if options.keep_logs {
-        let path = options.out.join("logs").join(format!("{}.parquet", run.id));
-        episode.log.signals.write(&path)?;
-    }
     Ok(SavedRun {
         run_id: run.id.clone(),
         repetition: run.repetition,

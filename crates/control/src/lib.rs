@@ -26,6 +26,22 @@ pub trait Controller {
     fn mpc_stats(&self) -> Option<MpcStats> {
         None
     }
+
+    /// What the controller is doing now, for the run log.
+    fn telemetry(&self) -> Telemetry {
+        Telemetry::default()
+    }
+}
+
+/// A controller's state for the run log.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Telemetry {
+    /// Gait phase of each leg in [0, 1), if the controller runs a gait.
+    pub gait_phase: Option<[f64; 4]>,
+    /// Solver time of the latest MPC solve, ms.
+    pub mpc_solve_time_ms: f64,
+    /// Outcome of the latest MPC solve: `solved`, `inaccurate`, `failed`, or `none`.
+    pub mpc_status: &'static str,
 }
 
 /// How the MPC solves of a run went.

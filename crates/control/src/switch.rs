@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::slide::SlideController;
 use crate::walk::WalkController;
-use crate::{Controller, MpcStats};
+use crate::{Controller, MpcStats, Telemetry};
 
 /// Which locomotion mode is in charge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -78,6 +78,13 @@ impl Controller for ControllerSwitch {
         match self.active {
             LocomotionMode::Walk => self.walk.mpc_stats(),
             LocomotionMode::Slide => self.slide.mpc_stats(),
+        }
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        match self.active {
+            LocomotionMode::Walk => self.walk.telemetry(),
+            LocomotionMode::Slide => self.slide.telemetry(),
         }
     }
 }

@@ -8,6 +8,7 @@
 //!
 //! Nothing in this crate knows about a controller.
 
+pub mod bag;
 pub mod composite;
 mod contact_forces;
 mod convert;

@@ -22,7 +22,7 @@ use crate::walk::gait::TrotGait;
 use crate::walk::params::{WalkParams, WalkParamsError};
 use crate::walk::swing::swing_point;
 use crate::walk::terrain::TerrainFrame;
-use crate::{Controller, MpcStats};
+use crate::{Controller, MpcStats, Telemetry};
 
 /// Why a walking controller could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -81,6 +81,8 @@ pub struct WalkController {
     liftoff: [Option<Vector3<f64>>; 4],
     swing_reference: [[f64; 3]; 4],
     stats: MpcStats,
+    last_solve: Option<(f64, MpcStatus)>,
+    gait_time: f64,
     x_ref: Vec<State>,
     stance: Vec<[bool; 4]>,
     lever: Vec<[Vector3<f64>; 4]>,
@@ -153,6 +155,8 @@ impl WalkController {
             liftoff: [None; 4],
             swing_reference,
             stats: MpcStats::default(),
+            last_solve: None,
+            gait_time: f64::NEG_INFINITY,
             x_ref,
             stance,
             lever,
@@ -326,6 +330,7 @@ impl WalkController {
         self.stats.solves += 1;
         self.stats.solve_times_s.push(solution.solve_time);
         self.stats.iterations += u64::from(solution.iterations);
+        self.last_solve = Some((solution.solve_time * 1e3, solution.status));
         match solution.status {
             MpcStatus::Solved => self.forces = solution.forces,
             MpcStatus::Inaccurate => {
@@ -388,6 +393,7 @@ impl Controller for WalkController {
             return self.stand_torques(obs);
         };
         let gait_time = t - self.walk_start();
+        self.gait_time = gait_time;
         let speed = if gait_time >= 0.0 {
             self.commanded_speed(gait_time)
         } else {
@@ -464,5 +470,21 @@ impl Controller for WalkController {
 
     fn mpc_stats(&self) -> Option<MpcStats> {
         Some(self.stats.clone())
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        let (time, status) = match self.last_solve {
+            Some((ms, MpcStatus::Solved)) => (ms, "solved"),
+            Some((ms, MpcStatus::Inaccurate)) => (ms, "inaccurate"),
+            Some((ms, MpcStatus::Failed)) => (ms, "failed"),
+            None => (0.0, "none"),
+        };
+        let gait_phase = (self.gait_time >= 0.0)
+            .then(|| Leg::ALL.map(|leg| self.gait.phase(leg, self.gait_time)));
+        Telemetry {
+            gait_phase,
+            mpc_solve_time_ms: time,
+            mpc_status: status,
+        }
     }
 }
