@@ -6,19 +6,14 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glissade::control::mpc::{ConvexMpc, MpcProblem, MpcSettings, State};
+use glissade::control::mpc::{ConvexMpc, MpcProblem, State};
 use glissade::control::walk::WalkParams;
 use nalgebra::{Matrix3, Vector3};
 
 fn mpc_solve(c: &mut Criterion) {
     let params = WalkParams::default();
     let n = params.horizon;
-    let settings = MpcSettings {
-        horizon: n,
-        dt: params.mpc_dt_s,
-        state_weights: params.state_weights,
-        force_weight: params.force_weight,
-    };
+    let settings = params.mpc_settings();
     let feet = [
         Vector3::new(0.34, 0.14, -0.29),
         Vector3::new(0.34, -0.14, -0.29),

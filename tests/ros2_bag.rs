@@ -87,17 +87,29 @@ fn truncated_and_corrupt_bags_are_rejected_with_a_clear_message() {
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).expect("write");
     let err = read_bag(&cut).expect_err("truncated").to_string();
     assert!(err.contains("truncated or corrupt"), "{err}");
+    // Corrupt the compressed records inside the first chunk (walk the records: opcode u8,
+    // length u64 LE, body; a chunk is opcode 0x06).
+    let mut offset = 8;
+    let chunk = loop {
+        let op = bytes[offset];
+        let len =
+            u64::from_le_bytes(bytes[offset + 1..offset + 9].try_into().expect("8 bytes")) as usize;
+        if op == 0x06 {
+            break (offset + 9, len);
+        }
+        offset += 9 + len;
+    };
     let mut flipped = bytes.clone();
-    let middle = flipped.len() / 2;
+    let middle = chunk.0 + chunk.1 / 2;
     for b in &mut flipped[middle..middle + 64] {
         *b ^= 0xA5;
     }
     let bad = scratch("flipped.mcap");
     std::fs::write(&bad, &flipped).expect("write");
-    assert!(
-        read_bag(&bad).is_err(),
-        "a corrupted chunk must not decode silently"
-    );
+    let err = read_bag(&bad)
+        .expect_err("a corrupted chunk must not decode silently")
+        .to_string();
+    assert!(err.contains("corrupt"), "{err}");
     // A run killed before finish leaves only the temporary file, never the bag itself.
     assert!(!scratch("never.mcap").exists());
 }

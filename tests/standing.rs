@@ -97,3 +97,26 @@ fn applied_torques_are_clamped_to_the_effort_limits() {
     w.step();
     assert!(w.observe().joints.tau.iter().all(|&t| t == 0.0));
 }
+
+#[test]
+fn composite_body_of_the_model_matches_the_rapier_robot() {
+    // Two independent builds of the same robot: the engine-free composite rigid body
+    // (`sim::composite`, used by the MPC) and rapier's bodies from the URDF loader.
+    let model = RobotModel::aliengo().expect("model");
+    let s = scenario(|c| c.slope_deg = 20.0);
+    let w = standing_world(&model, &s);
+    let o = w.observe();
+    let body = glissade::sim::composite::composite_body(&model, &o.joints.q);
+    assert!(
+        (w.robot_mass() - body.mass).abs() < 1e-4 * body.mass,
+        "{} vs {}",
+        w.robot_mass(),
+        body.mass
+    );
+    let com_world = o.base.position + o.base.orientation * body.com;
+    assert!(
+        (w.robot_center_of_mass() - com_world).norm() < 1e-4,
+        "{} vs {com_world}",
+        w.robot_center_of_mass()
+    );
+}

@@ -146,11 +146,8 @@ pub fn run_episode(
     start: &StartState,
     controller: &mut dyn Controller,
     spec: &EpisodeSpec,
-) -> Result<Episode, WorldError> {
-    run_episode_logged(model, scenario, start, controller, spec, None).map_err(|e| match e {
-        EpisodeError::World(w) => w,
-        EpisodeError::Bag(b) => WorldError::Assembly(b.to_string()),
-    })
+) -> Result<Episode, EpisodeError> {
+    run_episode_logged(model, scenario, start, controller, spec, None)
 }
 
 /// Why a logged episode failed to run (a failed *run* is a status, not an error).

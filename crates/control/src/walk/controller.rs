@@ -17,7 +17,7 @@ use glissade_sim::{JointTorques, Leg, LegGeometry, LegJoint, NUM_JOINTS, Observa
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::mpc::qp::MpcStatus;
-use crate::mpc::{ConvexMpc, MpcProblem, MpcSettings, State};
+use crate::mpc::{ConvexMpc, MpcProblem, State};
 use crate::walk::gait::TrotGait;
 use crate::walk::params::{WalkParams, WalkParamsError};
 use crate::walk::swing::swing_point;
@@ -102,12 +102,7 @@ impl WalkController {
         let stand_joints = standing_joints(&legs, &params, slope_rad, model.foot_radius())?;
         let body = composite_body(model, &stand_joints);
         let n = params.horizon;
-        let settings = MpcSettings {
-            horizon: n,
-            dt: params.mpc_dt_s,
-            state_weights: params.state_weights,
-            force_weight: params.force_weight,
-        };
+        let settings = params.mpc_settings();
         let nominal_lever = Leg::ALL.map(|leg| {
             let g = model.leg(leg);
             Vector3::new(

@@ -225,6 +225,16 @@ impl WalkParams {
         Ok(())
     }
 
+    /// The MPC's horizon, step and weights.
+    pub fn mpc_settings(&self) -> crate::mpc::MpcSettings {
+        crate::mpc::MpcSettings {
+            horizon: self.horizon,
+            dt: self.mpc_dt_s,
+            state_weights: self.state_weights,
+            force_weight: self.force_weight,
+        }
+    }
+
     /// Trunk height above the ramp for a slope, m.
     pub fn height(&self, slope_rad: f64) -> f64 {
         let fraction = slope_rad / 35f64.to_radians();
