@@ -13,6 +13,7 @@ pub mod composite;
 mod contact_forces;
 mod convert;
 pub mod friction;
+pub mod granular;
 mod ground;
 pub mod kinematics;
 pub mod leg;
