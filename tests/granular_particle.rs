@@ -3,7 +3,7 @@
 //! stopped by rolling resistance.
 
 use glissade::sim::granular::{
-    Container, ContactLaw, GranularSystem, Material, Particles, SurfacePair,
+    ContactLaw, Container, GranularSystem, Material, Particles, SurfacePair,
 };
 use nalgebra::Vector3;
 
@@ -19,7 +19,12 @@ fn steel() -> Material {
 }
 
 /// One particle over the middle of a 1 m box floor.
-fn one_particle(wall: SurfacePair, position: Vector3<f64>, velocity: Vector3<f64>, dt: f64) -> GranularSystem {
+fn one_particle(
+    wall: SurfacePair,
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
+    dt: f64,
+) -> GranularSystem {
     let mut particles = Particles::at_rest(&gravel(), vec![position], vec![RADIUS]);
     particles.velocity[0] = velocity;
     GranularSystem::new(
@@ -82,7 +87,10 @@ fn drop_on_the_floor_lasts_as_hertz_says_and_rebounds_with_the_restitution() {
             (duration - hertz).abs() < 0.02 * hertz,
             "speed {speed}: contact {duration:.3e} s, Hertz {hertz:.3e} s"
         );
-        assert!((v_out / v_in - 1.0).abs() < 0.02, "elastic rebound {v_out} of {v_in}");
+        assert!(
+            (v_out / v_in - 1.0).abs() < 0.02,
+            "elastic rebound {v_out} of {v_in}"
+        );
     }
     let wall = SurfacePair::GRAVEL_STEEL;
     for speed in [0.1, 0.5, 1.0] {
@@ -97,7 +105,11 @@ fn drop_on_the_floor_lasts_as_hertz_says_and_rebounds_with_the_restitution() {
     // The production step (a quarter of the Rayleigh step) keeps the rebound within 2 % too.
     let dt = 0.25 * gravel().rayleigh_time_step(RADIUS);
     let (_, v_in, v_out) = impact(wall, 0.3, dt);
-    assert!((v_out / v_in - wall.restitution).abs() < 0.02 * wall.restitution, "{}", v_out / v_in);
+    assert!(
+        (v_out / v_in - wall.restitution).abs() < 0.02 * wall.restitution,
+        "{}",
+        v_out / v_in
+    );
 }
 
 #[test]
@@ -120,7 +132,10 @@ fn a_sliding_sphere_ends_up_rolling_at_five_sevenths_of_its_speed() {
     let v = sys.particles.velocity[0].x;
     let roll = sys.particles.spin[0].y * RADIUS;
     assert!((v - 5.0 / 7.0 * v0).abs() < 0.01 * v0, "final speed {v}");
-    assert!((roll - v).abs() < 0.01 * v0, "not rolling: v {v}, omega R {roll}");
+    assert!(
+        (roll - v).abs() < 0.01 * v0,
+        "not rolling: v {v}, omega R {roll}"
+    );
 }
 
 #[test]

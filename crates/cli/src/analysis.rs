@@ -44,10 +44,7 @@ pub struct Analysis {
 }
 
 fn mode_name(mode: Mode) -> &'static str {
-    match mode {
-        Mode::Walk => "walk",
-        Mode::Slide => "slide",
-    }
+    mode.label()
 }
 
 fn status_name(status: RunStatus) -> &'static str {
@@ -56,6 +53,7 @@ fn status_name(status: RunStatus) -> &'static str {
         RunStatus::Fell => "fell",
         RunStatus::Timeout => "timeout",
         RunStatus::Diverged => "diverged",
+        RunStatus::LeftBed => "left-bed",
     }
 }
 
@@ -65,6 +63,11 @@ pub fn runs_frame(runs: &[SavedRun]) -> anyhow::Result<DataFrame> {
     let mpc = |get: fn(&crate::run_record::MpcSummary) -> f64| -> Vec<Option<f64>> {
         runs.iter()
             .map(|r| r.record.mpc.as_ref().map(get))
+            .collect()
+    };
+    let granular = |get: fn(&crate::run_record::GranularSummary) -> f64| -> Vec<Option<f64>> {
+        runs.iter()
+            .map(|r| r.record.granular.as_ref().map(get))
             .collect()
     };
     let frame = DataFrame::new(vec![
@@ -115,6 +118,40 @@ pub fn runs_frame(runs: &[SavedRun]) -> anyhow::Result<DataFrame> {
         Column::new("mpc_solves".into(), mpc(|m| m.solves as f64)),
         Column::new("mpc_failures".into(), mpc(|m| m.failures as f64)),
         Column::new("mpc_inaccurate".into(), mpc(|m| m.inaccurate as f64)),
+        Column::new(
+            "granular_particle_diameter_m".into(),
+            granular(|g| g.particle_diameter_m),
+        ),
+        Column::new(
+            "granular_youngs_modulus_pa".into(),
+            granular(|g| g.youngs_modulus_pa),
+        ),
+        Column::new(
+            "granular_particles".into(),
+            granular(|g| g.particles as f64),
+        ),
+        Column::new(
+            "granular_max_active".into(),
+            granular(|g| g.max_active_particles as f64),
+        ),
+        Column::new(
+            "granular_min_floor_clearance_m".into(),
+            granular(|g| g.min_floor_clearance_m),
+        ),
+        Column::new(
+            "granular_min_side_clearance_m".into(),
+            granular(|g| g.min_side_clearance_m),
+        ),
+        Column::new(
+            "granular_torso_force_normal_n".into(),
+            granular(|g| g.mean_torso_force_n[2]),
+        ),
+        Column::new(
+            "granular_rigid_cot".into(),
+            runs.iter()
+                .map(|r| r.record.granular.as_ref().and_then(|g| g.rigid_cot))
+                .collect::<Vec<_>>(),
+        ),
     ])?;
     Ok(frame)
 }

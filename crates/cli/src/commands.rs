@@ -18,6 +18,9 @@ use glissade_sim::bag::read_bag;
 use crate::analysis::{Analysis, analyse, write_tables};
 use crate::episode::Episode;
 use crate::figures::draw_figures;
+use crate::granular_run::{
+    GranularOptions, GranularRun, RigidSource, replay_granular, rigid_source,
+};
 use crate::run_record::{Mode, RunRecord};
 use crate::summary::write_summary;
 use crate::sweep::{SweepOptions, load_runs, run_sweep};
@@ -55,6 +58,9 @@ pub enum Command {
         /// The sweep's output folder.
         dir: PathBuf,
     },
+    /// Replay a rigid-ramp sliding run's joint trajectory on a granular (DEM gravel) bed and
+    /// print its record (mode slide-granular, Cartesian CoT).
+    Replay(ReplayArgs),
     /// Redraw the figures (and the summary) from a sweep's saved runs.
     Plot {
         /// The sweep's output folder.
@@ -75,6 +81,51 @@ pub struct ExportArgs {
     pub parquet: Option<PathBuf>,
 }
 
+/// Arguments of `glissade replay`.
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// Replay on the granular bed (the only terrain replay supports; required so that the
+    /// command says what it does).
+    #[arg(long, required = true)]
+    pub granular: bool,
+    /// The rigid sliding run's bag (`glissade run --mode slide --log`).
+    #[arg(long, conflicts_with_all = ["slope", "mu_s", "seed"])]
+    pub from: Option<PathBuf>,
+    /// Re-simulate the rigid sliding run on this slope, degrees.
+    #[arg(long, required_unless_present = "from")]
+    pub slope: Option<f64>,
+    /// Torso static friction of the rigid run.
+    #[arg(long = "mu-s", default_value_t = 0.6)]
+    pub mu_s: f64,
+    /// Seed of the rigid run.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Mean particle diameter, m.
+    #[arg(long, default_value_t = GranularOptions::default().particle_diameter)]
+    pub particle_diameter: f64,
+    /// Simulated Young's modulus of the gravel, Pa (SPEC's gravel: 29e9).
+    #[arg(long, default_value_t = GranularOptions::default().youngs_modulus)]
+    pub youngs_modulus: f64,
+    /// Bed length along the slope, m.
+    #[arg(long, default_value_t = GranularOptions::default().bed_length)]
+    pub bed_length: f64,
+    /// Bed width, m.
+    #[arg(long, default_value_t = GranularOptions::default().bed_width)]
+    pub bed_width: f64,
+    /// Bed depth, m.
+    #[arg(long, default_value_t = GranularOptions::default().bed_depth)]
+    pub bed_depth: f64,
+    /// Folder of cached settled beds.
+    #[arg(long, default_value = "cache/granular")]
+    pub cache: PathBuf,
+    /// Write the replay's signal table here (.csv or .parquet).
+    #[arg(long)]
+    pub signals: Option<PathBuf>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// Arguments of `glissade sweep`.
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
@@ -84,9 +135,12 @@ pub struct SweepArgs {
     /// Output folder.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
-    /// Repetitions per condition (overrides the configuration).
+    /// Repetitions per condition, granular block included (overrides the configuration).
     #[arg(long)]
     pub reps: Option<usize>,
+    /// Skip the granular block (SPEC section 8 replays on a gravel bed, the slow part).
+    #[arg(long)]
+    pub no_granular: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -198,6 +252,18 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Sweep(args) => sweep(&args),
+        Command::Replay(args) => {
+            let run = replay(&args)?;
+            if let Some(path) = &args.signals {
+                run.signals.write(path)?;
+            }
+            if args.json {
+                println!("{}", serde_json::to_string(&run.record)?);
+            } else {
+                print_record(&run.record);
+            }
+            Ok(())
+        }
         Command::Analyze { dir } => {
             let (config, runs, analysis) = load_and_analyse(&dir)?;
             write_tables(&dir, &runs, &analysis)?;
@@ -271,6 +337,10 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     };
     if let Some(reps) = args.reps {
         config.repetitions = reps;
+        config.granular.repetitions = reps;
+    }
+    if args.no_granular {
+        config.granular.enabled = false;
     }
     config.validate()?;
     let jobs = args
@@ -313,6 +383,78 @@ fn load_and_analyse(
     Ok((config, runs, analysis))
 }
 
+fn replay(args: &ReplayArgs) -> anyhow::Result<GranularRun> {
+    let model = RobotModel::aliengo().context("built-in robot model")?;
+    let options = GranularOptions {
+        particle_diameter: args.particle_diameter,
+        youngs_modulus: args.youngs_modulus,
+        bed_length: args.bed_length,
+        bed_width: args.bed_width,
+        bed_depth: args.bed_depth,
+        cache_dir: args.cache.clone(),
+    };
+    let source = match (&args.from, args.slope) {
+        (Some(path), _) => {
+            let bag = read_bag(path)?;
+            let meta = |key: &str| -> anyhow::Result<f64> {
+                bag.metadata
+                    .get(key)
+                    .and_then(|v| v.parse::<f64>().ok())
+                    .with_context(|| format!("{}: bag metadata `{key}` missing", path.display()))
+            };
+            if bag.metadata.get("mode").map(String::as_str) != Some("slide") {
+                anyhow::bail!(
+                    "{}: not a sliding run (mode `{}`); replay takes `glissade run --mode slide --log` bags",
+                    path.display(),
+                    bag.metadata.get("mode").map_or("?", String::as_str)
+                );
+            }
+            RigidSource {
+                signals: signals_from_bag(&model, &bag)?,
+                slope_deg: meta("slope_deg")?,
+                mu_s: meta("mu_s")?,
+                mu_d: meta("mu_d")?,
+                seed: meta("seed")? as u64,
+                speed: SlideParams::default().speed_mps,
+            }
+        }
+        (None, Some(slope)) => {
+            let scenario = Scenario::new(ScenarioConfig {
+                slope_deg: slope,
+                mu_s: args.mu_s,
+                seed: args.seed,
+                ..ScenarioConfig::default()
+            })?;
+            eprintln!(
+                "re-simulating the rigid sliding run (slope {slope} deg, mu_s {}, seed {})",
+                args.mu_s, args.seed
+            );
+            let params = ControllerParams::default();
+            let spec = EpisodeSpec::new(Mode::Slide, params.slide.speed_mps);
+            rigid_source(&model, &scenario, &params, &spec)?
+        }
+        (None, None) => anyhow::bail!("give --from RUN.mcap or --slope DEG"),
+    };
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg:>7} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+        )
+        .map_err(|e| anyhow::anyhow!("progress bar template: {e}"))?,
+    );
+    let mut stage = String::new();
+    let run = replay_granular(&model, &source, &options, &mut |name, f| {
+        if stage != name {
+            stage = name.to_string();
+            bar.reset();
+            bar.set_message(stage.clone());
+        }
+        bar.set_position((f * 1000.0) as u64);
+    })?;
+    bar.finish_and_clear();
+    Ok(run)
+}
+
 fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
     let scenario = Scenario::new(ScenarioConfig {
         slope_deg: args.slope,
@@ -343,7 +485,7 @@ fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
 fn print_record(r: &RunRecord) {
     let cot = r.cot.map_or("-".to_string(), |c| format!("{c:.4}"));
     let rows = [
-        ("mode", format!("{:?}", r.mode).to_lowercase()),
+        ("mode", r.mode.label().to_string()),
         ("slope", format!("{} deg", r.slope_deg)),
         ("speed (commanded)", format!("{} m/s", r.speed_mps)),
         ("mu_s / mu_d", format!("{} / {:.4}", r.mu_s, r.mu_d)),
@@ -361,6 +503,37 @@ fn print_record(r: &RunRecord) {
     }
     if let Some(f) = &r.failure {
         println!("{:<18} {f}", "failure");
+    }
+    if let Some(g) = &r.granular {
+        let rigid = g.rigid_cot.map_or("-".to_string(), |c| format!("{c:.4}"));
+        println!(
+            "{:<18} {} particles of {} mm, E {:.3e} Pa, bed {} x {} x {} m, packing {:.3}",
+            "bed",
+            g.particles,
+            g.particle_diameter_m * 1e3,
+            g.youngs_modulus_pa,
+            g.bed_size_m[0],
+            g.bed_size_m[1],
+            g.bed_size_m[2],
+            g.packing_fraction
+        );
+        println!(
+            "{:<18} dt {:.1} us, up to {} moving, {:.3e} particle-steps in {:.1} s ({:.3e} /s)",
+            "DEM",
+            g.time_step_s * 1e6,
+            g.max_active_particles,
+            g.particle_steps as f64,
+            g.wall_time_s,
+            g.particle_steps as f64 / g.wall_time_s.max(1e-9)
+        );
+        println!(
+            "{:<18} floor {:.4} m, side walls {:.4} m",
+            "clearance", g.min_floor_clearance_m, g.min_side_clearance_m
+        );
+        println!(
+            "{:<18} CoT {rigid}, distance {:.4} m",
+            "rigid run", g.rigid_distance_m
+        );
     }
     if let Some(m) = &r.mpc {
         println!(

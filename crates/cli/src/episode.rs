@@ -165,10 +165,7 @@ fn controller_state(mode: Mode, controller: &dyn Controller) -> ControllerStateM
     let telemetry = controller.telemetry();
     let stats = controller.mpc_stats();
     ControllerStateMsg {
-        mode: match mode {
-            Mode::Walk => "walk".into(),
-            Mode::Slide => "slide".into(),
-        },
+        mode: mode.label().into(),
         measuring: controller.measuring(),
         gait_phase: telemetry.gait_phase.map_or(vec![-1.0; 4], |p| p.to_vec()),
         mpc_solve_time_ms: telemetry.mpc_solve_time_ms,
@@ -280,6 +277,7 @@ pub fn run_episode_logged(
         mpc: controller
             .mpc_stats()
             .map(|stats| MpcSummary::from_stats(&stats)),
+        granular: None,
     };
     Ok(Episode { record, log })
 }

@@ -187,6 +187,9 @@ fn curves_by<F: Fn(&glissade_cot::stats::ConditionStats) -> Option<String>>(
 /// Names of the figure files (without extension).
 pub const FIGURES: [&str; 3] = ["walk_cot", "slide_cot", "delta_cot"];
 
+/// Name of the granular-vs-rigid figure, drawn when the sweep has granular replays.
+pub const GRANULAR_FIGURE: &str = "granular_vs_rigid_cot";
+
 /// Draws every figure of `analysis` into `out`.
 pub fn draw_figures(out: &Path, analysis: &Analysis) -> anyhow::Result<()> {
     register_font()?;
@@ -241,5 +244,27 @@ pub fn draw_figures(out: &Path, analysis: &Analysis) -> anyhow::Result<()> {
         marks,
         legend: SeriesLabelPosition::LowerLeft,
     };
-    save(out, FIGURES[2], &delta)
+    save(out, FIGURES[2], &delta)?;
+    let granular_mu: Vec<f64> = analysis
+        .conditions
+        .iter()
+        .filter(|c| c.mode == "slide-granular")
+        .map(|c| c.mu_s)
+        .collect();
+    if granular_mu.is_empty() {
+        return Ok(());
+    }
+    let versus = Figure {
+        title: "Sliding on gravel (DEM replay) vs on the rigid ramp".into(),
+        y_label: "CoT = E / (m g d)  (-)",
+        curves: curves_by(analysis, |c| match c.mode.as_str() {
+            "slide" if granular_mu.contains(&c.mu_s) => Some(format!("rigid, mu_s = {}", c.mu_s)),
+            "slide-granular" => Some(format!("gravel, rigid-run mu_s = {}", c.mu_s)),
+            _ => None,
+        }),
+        zero_line: false,
+        marks: Vec::new(),
+        legend: SeriesLabelPosition::UpperRight,
+    };
+    save(out, GRANULAR_FIGURE, &versus)
 }

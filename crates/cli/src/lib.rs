@@ -5,6 +5,7 @@ pub mod analysis;
 pub mod commands;
 pub mod episode;
 pub mod figures;
+pub mod granular_run;
 pub mod locomotion_run;
 pub mod run_record;
 pub mod summary;

@@ -28,7 +28,7 @@ impl From<Mode> for LocomotionMode {
     fn from(mode: Mode) -> Self {
         match mode {
             Mode::Walk => LocomotionMode::Walk,
-            Mode::Slide => LocomotionMode::Slide,
+            Mode::Slide | Mode::SlideGranular => LocomotionMode::Slide,
         }
     }
 }
@@ -78,7 +78,7 @@ pub fn run_mode(
 ) -> anyhow::Result<Episode> {
     let speed = match mode {
         Mode::Walk => params.walk.speed_mps,
-        Mode::Slide => params.slide.speed_mps,
+        Mode::Slide | Mode::SlideGranular => params.slide.speed_mps,
     };
     run_mode_with(model, scenario, params, &EpisodeSpec::new(mode, speed))
 }

@@ -10,6 +10,21 @@ pub enum Mode {
     Slide,
     /// Trotting under the convex MPC.
     Walk,
+    /// A rigid-ramp sliding run's joint trajectory replayed on a granular bed
+    /// (`glissade replay --granular`; not a `run` mode).
+    #[value(skip)]
+    SlideGranular,
+}
+
+impl Mode {
+    /// The mode's name in tables and logs.
+    pub fn label(self) -> &'static str {
+        match self {
+            Mode::Slide => "slide",
+            Mode::Walk => "walk",
+            Mode::SlideGranular => "slide-granular",
+        }
+    }
 }
 
 /// How a run ended. Only `Ok` runs carry a CoT.
@@ -24,6 +39,10 @@ pub enum RunStatus {
     Timeout,
     /// The simulation produced NaN or infinite state.
     Diverged,
+    /// A granular replay reached the end wall or the floor of its bed (the bed was too
+    /// small for the run).
+    #[serde(rename = "left-bed")]
+    LeftBed,
 }
 
 /// Everything `glissade run` reports about a run.
@@ -62,6 +81,43 @@ pub struct RunRecord {
     /// MPC statistics (walking runs only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mpc: Option<MpcSummary>,
+    /// Bed and replay figures (granular replays only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub granular: Option<GranularSummary>,
+}
+
+/// What a granular replay used and measured besides the CoT.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GranularSummary {
+    /// Mean particle diameter, m.
+    pub particle_diameter_m: f64,
+    /// Simulated Young's modulus of the gravel, Pa (SPEC: 29 GPa).
+    pub youngs_modulus_pa: f64,
+    /// Bed length x width x depth, m.
+    pub bed_size_m: [f64; 3],
+    /// Particles in the bed.
+    pub particles: usize,
+    /// Bulk packing fraction of the settled bed.
+    pub packing_fraction: f64,
+    /// DEM time step, s.
+    pub time_step_s: f64,
+    /// Largest number of moving particles at once.
+    pub max_active_particles: usize,
+    /// Sum over steps of the moving particles.
+    pub particle_steps: u64,
+    /// Smallest gap between the robot and the bed floor, m.
+    pub min_floor_clearance_m: f64,
+    /// Smallest gap between the robot and a side wall, m.
+    pub min_side_clearance_m: f64,
+    /// Mean force of the particles on the shell and trunk over the window, bed frame
+    /// (x downhill, z normal), N.
+    pub mean_torso_force_n: [f64; 3],
+    /// CoT of the rigid-ramp run whose trajectory was replayed (joint path).
+    pub rigid_cot: Option<f64>,
+    /// Distance the rigid-ramp run covered in the same window, m.
+    pub rigid_distance_m: f64,
+    /// Wall-clock time of the replay, s (not reproducible; kept out of runs.csv).
+    pub wall_time_s: f64,
 }
 
 /// Summary of a run's MPC solves.

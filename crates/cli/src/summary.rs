@@ -7,7 +7,7 @@ use std::path::Path;
 use glissade_cot::crossing::Verdict;
 
 use crate::analysis::Analysis;
-use crate::figures::FIGURES;
+use crate::figures::{FIGURES, GRANULAR_FIGURE};
 use crate::sweep::write_atomically;
 use crate::sweep_config::SweepConfig;
 
@@ -63,6 +63,51 @@ pub fn write_summary(out: &Path, config: &SweepConfig, analysis: &Analysis) -> a
     writeln!(s, "\n## Figures\n")?;
     for f in FIGURES {
         writeln!(s, "![{f}]({f}.png)\n")?;
+    }
+    let granular: Vec<_> = analysis
+        .conditions
+        .iter()
+        .filter(|c| c.mode == "slide-granular")
+        .collect();
+    if !granular.is_empty() {
+        writeln!(s, "![{GRANULAR_FIGURE}]({GRANULAR_FIGURE}.png)\n")?;
+        writeln!(
+            s,
+            "## Granular vs rigid sliding
+"
+        )?;
+        writeln!(
+            s,
+            "The rigid runs' joint trajectories replayed on the DEM gravel bed (SPEC section 8); CoT from the Cartesian path.\n"
+        )?;
+        writeln!(
+            s,
+            "| slope (deg) | mu_s | rigid CoT | gravel CoT | gravel / rigid | gravel ok / failed |"
+        )?;
+        writeln!(s, "|---|---|---|---|---|---|")?;
+        for g in granular {
+            let rigid = analysis
+                .conditions
+                .iter()
+                .find(|c| c.mode == "slide" && c.slope_deg == g.slope_deg && c.mu_s == g.mu_s)
+                .and_then(|c| c.cot_mean);
+            let ratio = match (g.cot_mean, rigid) {
+                (Some(a), Some(b)) if b > 0.0 => Some(a / b),
+                _ => None,
+            };
+            writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} / {} |",
+                g.slope_deg,
+                g.mu_s,
+                cell(rigid, 4),
+                cell(g.cot_mean, 4),
+                cell(ratio, 3),
+                g.n_ok,
+                g.n_failed
+            )?;
+        }
+        writeln!(s)?;
     }
     writeln!(s, "## Conditions\n")?;
     writeln!(

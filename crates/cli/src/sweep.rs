@@ -14,9 +14,11 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::episode::EpisodeSpec;
+use crate::granular_run::{replay_granular, rigid_source};
 use crate::locomotion_run::{BagLog, ControllerParams, run_mode_logged};
 use crate::run_record::{Mode, RunRecord, RunStatus};
 use crate::sweep_config::SweepConfig;
+use glissade_sim::granular::bed::load_or_generate;
 
 /// One planned run.
 #[derive(Clone, Debug, PartialEq)]
@@ -82,6 +84,23 @@ pub fn plan(config: &SweepConfig) -> Vec<PlannedRun> {
                     repetition: r,
                     seed: config.seed + r as u64,
                 });
+            }
+        }
+    }
+    if config.granular.enabled {
+        for &slope in &config.granular.slopes_deg {
+            for &mu in &config.granular.mu_s {
+                for r in 0..config.granular.repetitions {
+                    runs.push(PlannedRun {
+                        id: format!("granular-a{slope:04.1}-mu{mu:.2}-r{r:02}"),
+                        mode: Mode::SlideGranular,
+                        slope_deg: slope,
+                        speed_mps: config.slide.speed_mps,
+                        mu_s: mu,
+                        repetition: r,
+                        seed: config.seed + r as u64,
+                    });
+                }
             }
         }
     }
@@ -158,6 +177,23 @@ pub fn run_sweep(config: &SweepConfig, options: &SweepOptions) -> anyhow::Result
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_message("0 failed");
+    // Granular beds are generated once per slope, before the replays that share them.
+    let mut beds_ready: Vec<f64> = Vec::new();
+    for run in pending.iter().filter(|r| r.mode == Mode::SlideGranular) {
+        if beds_ready.contains(&run.slope_deg) {
+            continue;
+        }
+        beds_ready.push(run.slope_deg);
+        let spec = config
+            .granular
+            .bed
+            .bed_spec(run.slope_deg, config.gravity_mps2);
+        bar.set_message(format!(
+            "preparing the granular bed at {} deg",
+            run.slope_deg
+        ));
+        load_or_generate(&spec, &config.granular.bed.cache_dir, &mut |_| {})?;
+    }
     let failed = AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
@@ -215,6 +251,17 @@ fn execute(
         },
     };
     let spec = EpisodeSpec::with_distance(run.mode, run.speed_mps, config.distance_m);
+    if run.mode == Mode::SlideGranular {
+        let source = rigid_source(model, &scenario, &params, &spec)
+            .with_context(|| format!("rigid run of {}", run.id))?;
+        let replay = replay_granular(model, &source, &config.granular.bed, &mut |_, _| {})
+            .with_context(|| format!("run {}", run.id))?;
+        return Ok(SavedRun {
+            run_id: run.id.clone(),
+            repetition: run.repetition,
+            record: replay.record,
+        });
+    }
     let bag_path = options.out.join("logs").join(format!("{}.mcap", run.id));
     let log = options.keep_logs.then(|| BagLog {
         path: &bag_path,

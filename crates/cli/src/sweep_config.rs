@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::granular_run::GranularOptions;
+
 const DEFAULT: &str = include_str!("../../../configs/sweep.toml");
 
 /// The walking block of the grid.
@@ -39,6 +41,23 @@ pub struct Comparison {
     pub bootstrap_replicates: usize,
 }
 
+/// The granular block (SPEC section 8): rigid sliding runs replayed on a gravel bed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GranularBlock {
+    /// Whether the sweep runs it (`glissade sweep --no-granular` also skips it).
+    pub enabled: bool,
+    /// Slopes, degrees.
+    pub slopes_deg: Vec<f64>,
+    /// Torso static friction of the replayed rigid runs.
+    pub mu_s: Vec<f64>,
+    /// Repetitions per condition (seeds seed .. seed + repetitions - 1, the rigid runs'
+    /// own seeds).
+    pub repetitions: usize,
+    /// Bed and particle parameters.
+    pub bed: GranularOptions,
+}
+
 /// The whole sweep.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -57,6 +76,8 @@ pub struct SweepConfig {
     pub slide: SlideGrid,
     /// Comparison pairs.
     pub comparison: Comparison,
+    /// Granular replays.
+    pub granular: GranularBlock,
 }
 
 /// A configuration that cannot run.
@@ -101,6 +122,7 @@ impl SweepConfig {
         c.comparison.speeds_mps = vec![0.2];
         c.comparison.mu_s = vec![0.4, 0.8];
         c.comparison.bootstrap_replicates = 200;
+        c.granular.enabled = false;
         c
     }
 
@@ -217,6 +239,43 @@ impl SweepConfig {
                 self.comparison.bootstrap_replicates.to_string(),
                 "1 to 100000",
             );
+        }
+        let g = &self.granular;
+        if g.enabled {
+            if g.slopes_deg.is_empty()
+                || g.slopes_deg
+                    .iter()
+                    .any(|s| !(s.is_finite() && (0.0..=30.0).contains(s)))
+            {
+                return invalid(
+                    "granular.slopes_deg",
+                    list(&g.slopes_deg),
+                    "a non-empty list of slopes in [0, 30] degrees",
+                );
+            }
+            if g.mu_s.is_empty()
+                || g.mu_s
+                    .iter()
+                    .any(|m| !(m.is_finite() && *m > 0.0 && *m <= 2.0))
+            {
+                return invalid(
+                    "granular.mu_s",
+                    list(&g.mu_s),
+                    "a non-empty list of coefficients in (0, 2]",
+                );
+            }
+            if g.repetitions == 0 || g.repetitions > 1000 {
+                return invalid(
+                    "granular.repetitions",
+                    g.repetitions.to_string(),
+                    "1 to 1000",
+                );
+            }
+            for &slope in &g.slopes_deg {
+                if let Err(e) = g.bed.bed_spec(slope, self.gravity_mps2).validate() {
+                    return Err(ConfigError::Parse(format!("[granular.bed]: {e}")));
+                }
+            }
         }
         Ok(())
     }

@@ -19,7 +19,7 @@ pub struct CompositeBody {
 }
 
 /// Pose of every link frame of one leg in the base frame: hip, thigh, calf, foot.
-pub(crate) fn leg_link_frames(
+pub fn leg_link_frames(
     model: &RobotModel,
     leg: Leg,
     q: &[f64; 3],
@@ -44,19 +44,50 @@ pub(crate) fn leg_link_frames(
     [hip, thigh, calf, foot]
 }
 
-/// The composite rigid body of `model` at joint angles `q` (canonical order).
-pub fn composite_body(model: &RobotModel, q: &[f64; NUM_JOINTS]) -> CompositeBody {
+/// Mass properties of one link placed in the base frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlacedLink {
+    /// Which link: [`TRUNK_PART`] (trunk and belly shell), or `leg * 4 + part + 1` with part
+    /// 0 hip, 1 thigh, 2 calf, 3 foot.
+    pub part: usize,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of mass in the base frame, m.
+    pub com: Vector3<f64>,
+    /// Inertia about its own centre of mass, base axes, kg m^2.
+    pub inertia: Matrix3<f64>,
+}
+
+/// Part index of the trunk (with the belly shell fixed to it).
+pub const TRUNK_PART: usize = 0;
+
+/// Every link with mass of `model` at joint angles `q`, in the base frame.
+pub fn placed_links(model: &RobotModel, q: &[f64; NUM_JOINTS]) -> Vec<PlacedLink> {
     let find =
         |name: &str| -> Option<&LinkInertia> { model.links().iter().find(|l| l.name == name) };
-    let mut parts: Vec<(f64, Vector3<f64>, Matrix3<f64>)> = Vec::new();
-    let mut add = |link: Option<&LinkInertia>, origin: Vector3<f64>, rotation: Rotation3<f64>| {
+    let mut parts = Vec::new();
+    let mut add = |part: usize,
+                   link: Option<&LinkInertia>,
+                   origin: Vector3<f64>,
+                   rotation: Rotation3<f64>| {
         if let Some(l) = link {
             let r = rotation.matrix();
-            parts.push((l.mass, origin + r * l.com, r * l.inertia * r.transpose()));
+            parts.push(PlacedLink {
+                part,
+                mass: l.mass,
+                com: origin + r * l.com,
+                inertia: r * l.inertia * r.transpose(),
+            });
         }
     };
-    add(find(TRUNK_LINK), Vector3::zeros(), Rotation3::identity());
     add(
+        TRUNK_PART,
+        find(TRUNK_LINK),
+        Vector3::zeros(),
+        Rotation3::identity(),
+    );
+    add(
+        TRUNK_PART,
         find(SHELL_LINK),
         model.shell_origin(),
         Rotation3::identity(),
@@ -64,16 +95,32 @@ pub fn composite_body(model: &RobotModel, q: &[f64; NUM_JOINTS]) -> CompositeBod
     for leg in Leg::ALL {
         let k = leg.joint_index(LegJoint::Haa);
         let frames = leg_link_frames(model, leg, &[q[k], q[k + 1], q[k + 2]]);
-        for (part, (origin, rotation)) in ["hip", "thigh", "calf", "foot"].iter().zip(frames) {
-            add(find(&format!("{}_{part}", leg.name())), origin, rotation);
+        for (p, (part, (origin, rotation))) in ["hip", "thigh", "calf", "foot"]
+            .iter()
+            .zip(frames)
+            .enumerate()
+        {
+            add(
+                1 + 4 * leg.index() + p,
+                find(&format!("{}_{part}", leg.name())),
+                origin,
+                rotation,
+            );
         }
     }
-    let mass: f64 = parts.iter().map(|p| p.0).sum();
-    let com = parts.iter().map(|p| p.0 * p.1).sum::<Vector3<f64>>() / mass;
+    parts
+}
+
+/// The composite rigid body of `model` at joint angles `q` (canonical order).
+pub fn composite_body(model: &RobotModel, q: &[f64; NUM_JOINTS]) -> CompositeBody {
+    let parts = placed_links(model, q);
+    let mass: f64 = parts.iter().map(|p| p.mass).sum();
+    let com = parts.iter().map(|p| p.mass * p.com).sum::<Vector3<f64>>() / mass;
     let mut inertia = Matrix3::zeros();
-    for (m, c, i) in &parts {
-        let d = c - com;
-        inertia += i + *m * (Matrix3::identity() * d.norm_squared() - d * d.transpose());
+    for p in &parts {
+        let d = p.com - com;
+        inertia +=
+            p.inertia + p.mass * (Matrix3::identity() * d.norm_squared() - d * d.transpose());
     }
     CompositeBody { mass, com, inertia }
 }

@@ -11,7 +11,13 @@
 //!   sticks until the spring force exceeds `mu_s F_n`, then slides at `mu_d F_n` until the
 //!   trial force falls back under it.
 //! - Rolling: a spring `k_r = k_t R*^2` on the relative rolling rotation, its moment capped
-//!   at `mu_r R* F_n` (the "type C" / EPSD2 model; no damper, as its stiffness needs none).
+//!   at `mu_r r_r F_n` with `r_r` the rolling radius, centre to contact point (averaged over
+//!   a pair so that the two moments stay equal and opposite); this is the "type C" model of
+//!   the reference DEM code (elastic-plastic spring, no damper).
+//! - Twisting: the Hertz contact patch (radius `a = sqrt(R* d)`) resists spin about the
+//!   normal with the torsional stiffness `16/3 G* a^3` up to its Coulomb limit
+//!   `3 pi / 16 mu a F_n` (Deresiewicz). Without it a particle set spinning about the normal
+//!   would spin for ever.
 
 use nalgebra::Vector3;
 
@@ -24,6 +30,8 @@ pub struct ContactHistory {
     pub shear: Vector3<f64>,
     /// Rolling-spring moment on the first body, N m.
     pub rolling: Vector3<f64>,
+    /// Twisting moment on the first body about the normal, N m.
+    pub twisting: f64,
     /// Whether the contact is sliding (dynamic friction applies).
     pub sliding: bool,
 }
@@ -49,6 +57,8 @@ pub struct ContactState {
     pub normal: Vector3<f64>,
     /// Effective radius R*, m.
     pub radius: f64,
+    /// Rolling radius: distance from the centre to the contact point, m.
+    pub rolling_radius: f64,
     /// Effective mass m*, kg.
     pub mass: f64,
     /// Velocity of body 1 minus body 2 at the contact point, m/s.
@@ -64,7 +74,7 @@ pub struct ContactForce {
     pub force: Vector3<f64>,
     /// Tangential part of `force`, N (its moment arm is the caller's).
     pub tangential: Vector3<f64>,
-    /// Rolling-resistance moment on body 1, N m.
+    /// Rolling and twisting resistance moment on body 1, N m.
     pub rolling_moment: Vector3<f64>,
 }
 
@@ -114,19 +124,26 @@ impl ContactLaw {
             trial
         };
 
-        let spin = c.relative_spin - c.relative_spin.dot(&n) * n;
+        let spin_n = c.relative_spin.dot(&n);
+        let spin = c.relative_spin - spin_n * n;
         let stiffness_r = stiffness_t * c.radius * c.radius;
         let mut rolling = rotate_into_plane(&history.rolling, &n) - stiffness_r * spin * dt;
-        let rolling_limit = self.surface.rolling_resistance * c.radius * normal_force;
+        let rolling_limit = self.surface.rolling_resistance * c.rolling_radius * normal_force;
         let rolling_norm = rolling.norm();
         if rolling_norm > rolling_limit && rolling_norm > 0.0 {
             rolling *= rolling_limit / rolling_norm;
         }
         history.rolling = rolling;
+        let patch = sqrt_rd;
+        let stiffness_w = 16.0 / 3.0 * self.moduli.shear * patch.powi(3);
+        let twist_limit =
+            3.0 * std::f64::consts::PI / 16.0 * self.surface.static_friction * patch * normal_force;
+        history.twisting =
+            (history.twisting - stiffness_w * spin_n * dt).clamp(-twist_limit, twist_limit);
         ContactForce {
             force: normal_force * n + tangential,
             tangential,
-            rolling_moment: rolling,
+            rolling_moment: rolling + history.twisting * n,
         }
     }
 }
@@ -161,8 +178,14 @@ pub fn restitution_of_damping(damping: f64) -> f64 {
     for _ in 0..200_000 {
         // Classical Runge-Kutta on (x, v).
         let (k1x, k1v) = (v, accel(x, v));
-        let (k2x, k2v) = (v + 0.5 * h * k1v, accel(x + 0.5 * h * k1x, v + 0.5 * h * k1v));
-        let (k3x, k3v) = (v + 0.5 * h * k2v, accel(x + 0.5 * h * k2x, v + 0.5 * h * k2v));
+        let (k2x, k2v) = (
+            v + 0.5 * h * k1v,
+            accel(x + 0.5 * h * k1x, v + 0.5 * h * k1v),
+        );
+        let (k3x, k3v) = (
+            v + 0.5 * h * k2v,
+            accel(x + 0.5 * h * k2x, v + 0.5 * h * k2v),
+        );
         let (k4x, k4v) = (v + h * k3v, accel(x + h * k3x, v + h * k3v));
         x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
         v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
@@ -222,6 +245,7 @@ mod tests {
             overlap: 1e-4,
             normal: Vector3::z(),
             radius: 0.005,
+            rolling_radius: 0.005,
             mass: 1e-3,
             relative_velocity: Vector3::new(0.01, 0.0, 0.0),
             relative_spin: Vector3::zeros(),

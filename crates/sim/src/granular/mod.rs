@@ -10,19 +10,19 @@
 //! - [`floating_base`]: a free base whose joints follow a prescribed trajectory;
 //! - [`replay`]: the two coupled, step by step.
 
-//pub mod bed;
-pub mod container;
+pub mod bed;
 pub mod contact_law;
-//pub mod floating_base;
+pub mod container;
+pub mod floating_base;
 pub mod material;
 pub mod neighbours;
 pub mod particles;
-//pub mod replay;
-//pub mod robot_shape;
+pub mod replay;
+pub mod robot_shape;
 pub mod system;
 
-pub use container::Container;
 pub use contact_law::{ContactHistory, ContactLaw};
+pub use container::Container;
 pub use material::{Material, SurfacePair};
 pub use particles::Particles;
 pub use system::{GranularSystem, Region};

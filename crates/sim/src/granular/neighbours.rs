@@ -35,17 +35,28 @@ impl NeighbourList {
         }
     }
 
-    /// Whether a particle has moved more than half the skin since the last build.
-    pub fn needs_rebuild(&self, position: &[Vector3<f64>], moving: &[bool]) -> bool {
-        if self.reference.len() != position.len() {
+    /// Whether a particle has moved more than half the skin since the last build;
+    /// `position` and `moving` may be a slice of the particles starting at `offset`.
+    pub fn needs_rebuild_from(
+        &self,
+        offset: usize,
+        position: &[Vector3<f64>],
+        moving: &[bool],
+    ) -> bool {
+        if self.reference.len() < offset + position.len() {
             return true;
         }
         let limit = 0.25 * self.skin * self.skin;
         position
             .par_iter()
-            .zip(&self.reference)
+            .zip(&self.reference[offset..offset + position.len()])
             .zip(moving)
             .any(|((p, r), &m)| m && (p - r).norm_squared() > limit)
+    }
+
+    /// Whether a particle has moved more than half the skin since the last build.
+    pub fn needs_rebuild(&self, position: &[Vector3<f64>], moving: &[bool]) -> bool {
+        self.reference.len() != position.len() || self.needs_rebuild_from(0, position, moving)
     }
 
     /// Rebuilds the list from `position` and `radius`; histories of surviving pairs are kept.

@@ -37,6 +37,34 @@ impl Particles {
         }
     }
 
+    /// The same particles reordered for memory locality: by slabs of `cell` along x, then
+    /// y, then z. Neighbours then sit close in memory, and the particles of any x window
+    /// (the replay's moving region) form one contiguous index range.
+    pub fn sorted_spatially(self, cell: f64) -> Self {
+        let key = |i: usize| -> (i64, i64, f64) {
+            let c = self.position[i];
+            (
+                (c.x / cell).floor() as i64,
+                (c.y / cell).floor() as i64,
+                c.z,
+            )
+        };
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        order.sort_by(|&a, &b| {
+            let (ka, kb) = (key(a), key(b));
+            ka.0.cmp(&kb.0)
+                .then(ka.1.cmp(&kb.1))
+                .then(ka.2.total_cmp(&kb.2))
+        });
+        Self {
+            position: order.iter().map(|&i| self.position[i]).collect(),
+            velocity: order.iter().map(|&i| self.velocity[i]).collect(),
+            spin: order.iter().map(|&i| self.spin[i]).collect(),
+            radius: order.iter().map(|&i| self.radius[i]).collect(),
+            mass: order.iter().map(|&i| self.mass[i]).collect(),
+        }
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.position.len()

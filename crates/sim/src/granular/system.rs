@@ -13,8 +13,8 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use super::container::{Container, WALLS};
 use super::contact_law::{ContactForce, ContactHistory, ContactLaw, ContactState};
+use super::container::{Container, WALLS};
 use super::neighbours::NeighbourList;
 use super::particles::Particles;
 
@@ -70,6 +70,8 @@ pub struct GranularSystem {
     force: Vec<Vector3<f64>>,
     torque: Vec<Vector3<f64>>,
     rebuilds: u64,
+    /// Index range holding every active particle (the loops over particles cover it only).
+    span: std::ops::Range<usize>,
 }
 
 impl GranularSystem {
@@ -105,6 +107,7 @@ impl GranularSystem {
             force: vec![Vector3::zeros(); n],
             torque: vec![Vector3::zeros(); n],
             rebuilds: 0,
+            span: 0..n,
         }
     }
 
@@ -146,7 +149,12 @@ impl GranularSystem {
     /// Rebuilds the neighbour list and the active set when particles or the active region
     /// have moved by half the skin.
     pub fn prepare(&mut self) {
-        if !self.list.needs_rebuild(&self.particles.position, &self.active) && !self.region_moved()
+        let span = self.span.clone();
+        if !self.list.needs_rebuild_from(
+            span.start,
+            &self.particles.position[span.clone()],
+            &self.active[span],
+        ) && !self.region_moved()
         {
             return;
         }
@@ -162,6 +170,13 @@ impl GranularSystem {
             }
             self.active[i] = active;
         }
+        let first = self.active.iter().position(|&a| a).unwrap_or(0);
+        let last = self
+            .active
+            .iter()
+            .rposition(|&a| a)
+            .map_or(first, |i| i + 1);
+        self.span = first..last;
         for (slot, &k) in self.active_pairs.iter().enumerate() {
             self.list.history[k as usize] = self.slot_history[slot];
         }
@@ -224,13 +239,16 @@ impl GranularSystem {
         let start = &self.incidence_start;
         let container = &self.container;
         let wall_law = &self.wall_law;
-        self.force
+        let span = self.span.clone();
+        let offset = span.start;
+        self.force[span.clone()]
             .par_iter_mut()
-            .zip(self.torque.par_iter_mut())
-            .zip(self.wall_history.par_iter_mut())
+            .zip(self.torque[span.clone()].par_iter_mut())
+            .zip(self.wall_history[span].par_iter_mut())
             .enumerate()
             .with_min_len(256)
-            .for_each(|(i, ((f, t), walls))| {
+            .for_each(|(k, ((f, t), walls))| {
+                let i = k + offset;
                 *f = Vector3::zeros();
                 *t = Vector3::zeros();
                 if !active[i] {
@@ -259,6 +277,7 @@ impl GranularSystem {
                         overlap,
                         normal: n,
                         radius: r,
+                        rolling_radius: arm,
                         mass: p.mass[i],
                         relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm * n)),
                         relative_spin: p.spin[i],
@@ -281,17 +300,22 @@ impl GranularSystem {
         let dt = self.dt;
         let g = self.gravity;
         let p = &mut self.particles;
-        let active = &self.active;
-        p.position
+        let active = &self.active[self.span.clone()];
+        let s = self.span.clone();
+        p.position[s.clone()]
             .par_iter_mut()
-            .zip(p.velocity.par_iter_mut())
-            .zip(p.spin.par_iter_mut())
-            .zip(self.force.par_iter().zip(self.torque.par_iter()))
-            .zip(p.mass.par_iter().zip(p.radius.par_iter()))
+            .zip(p.velocity[s.clone()].par_iter_mut())
+            .zip(p.spin[s.clone()].par_iter_mut())
+            .zip(
+                self.force[s.clone()]
+                    .par_iter()
+                    .zip(self.torque[s.clone()].par_iter()),
+            )
+            .zip(p.mass[s.clone()].par_iter().zip(p.radius[s].par_iter()))
             .enumerate()
             .with_min_len(512)
-            .for_each(|(i, ((((x, v), w), (f, t)), (m, r)))| {
-                if !active[i] {
+            .for_each(|(k, ((((x, v), w), (f, t)), (m, r)))| {
+                if !active[k] {
                     return;
                 }
                 *v += dt * (f / *m + g);
@@ -323,6 +347,7 @@ impl GranularSystem {
                         overlap,
                         normal: n,
                         radius: p.radius[i],
+                        rolling_radius: p.radius[i] - 0.5 * overlap,
                         mass: p.mass[i],
                         relative_velocity: p.velocity[i],
                         relative_spin: p.spin[i],
@@ -365,6 +390,7 @@ fn pair_load(
         overlap,
         normal: n,
         radius: p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
+        rolling_radius: 0.5 * (arm_i + arm_j),
         mass,
         relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm_i * n))
             - p.velocity[j]

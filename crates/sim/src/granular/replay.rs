@@ -1,0 +1,527 @@
+//! The replay of a recorded joint trajectory on a granular bed: the robot's joints follow
+//! the recording exactly, its base is free ([`FloatingBase`]), and its shell, legs and feet
+//! ([`robot_bodies`]) push on the particles with the gravel-steel contact law while the
+//! particles push back.
+//!
+//! Only the particles inside the robot's bounding box plus a margin move (the rest of the
+//! bed stays where it settled); the region follows the robot. Forces on the robot are
+//! averaged over each recorded sample interval (the DEM step is about ten times shorter)
+//! and reported per sample: contact joint torques as an equivalent foot force (the force at
+//! the foot that loads the leg's joints as all contacts on that leg together do:
+//! `f = J^-T sum_k J_k^T f_k`), the shell force, and the base pose.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use rayon::prelude::*;
+
+use super::bed::Bed;
+use super::contact_law::{ContactHistory, ContactLaw, ContactState};
+use super::floating_base::FloatingBase;
+use super::robot_shape::{RobotBody, ShapeError, robot_bodies};
+use super::system::{GranularSystem, Region};
+use crate::composite::TRUNK_PART;
+use crate::leg::{Leg, NUM_JOINTS};
+use crate::robot_model::RobotModel;
+
+/// A recorded joint trajectory: samples in time order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct JointTrajectory {
+    /// Sample times, s.
+    pub time: Vec<f64>,
+    /// Joint angles, rad.
+    pub q: Vec<[f64; NUM_JOINTS]>,
+    /// Joint velocities, rad/s.
+    pub qdot: Vec<[f64; NUM_JOINTS]>,
+}
+
+impl JointTrajectory {
+    /// Joint angles and velocities at `t` (linear between samples, held outside).
+    pub fn at(&self, t: f64) -> ([f64; NUM_JOINTS], [f64; NUM_JOINTS]) {
+        let n = self.time.len();
+        if n == 0 {
+            return ([0.0; NUM_JOINTS], [0.0; NUM_JOINTS]);
+        }
+        if t <= self.time[0] {
+            return (self.q[0], self.qdot[0]);
+        }
+        if t >= self.time[n - 1] {
+            return (self.q[n - 1], self.qdot[n - 1]);
+        }
+        let k = self.time.partition_point(|&s| s <= t).clamp(1, n - 1);
+        let (t0, t1) = (self.time[k - 1], self.time[k]);
+        let w = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
+        let mix = |a: &[f64; NUM_JOINTS], b: &[f64; NUM_JOINTS]| -> [f64; NUM_JOINTS] {
+            std::array::from_fn(|i| a[i] + w * (b[i] - a[i]))
+        };
+        (
+            mix(&self.q[k - 1], &self.q[k]),
+            mix(&self.qdot[k - 1], &self.qdot[k]),
+        )
+    }
+}
+
+/// How the replay is set up.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReplaySettings {
+    /// Time the robot lies on the bed with its joints held at the first sample before the
+    /// trajectory starts, s.
+    pub settle_time: f64,
+    /// Trunk origin along the bed at the start, m from the upper wall.
+    pub start_x: f64,
+    /// Gap between the shell's lowest point and the bed surface at the start, m.
+    pub drop_gap: f64,
+    /// Margin of moving particles around the robot's bounding box, in particle diameters.
+    pub active_margin_diameters: f64,
+}
+
+impl Default for ReplaySettings {
+    fn default() -> Self {
+        Self {
+            settle_time: 1.0,
+            start_x: 0.6,
+            drop_gap: 0.001,
+            active_margin_diameters: 2.0,
+        }
+    }
+}
+
+/// The robot's state and loads at one recorded sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReplaySample {
+    /// Trajectory time, s.
+    pub time: f64,
+    /// Joint angles, rad.
+    pub q: [f64; NUM_JOINTS],
+    /// Joint velocities, rad/s.
+    pub qdot: [f64; NUM_JOINTS],
+    /// Equivalent ground force on each foot, trunk frame, N (mean over the interval).
+    pub foot_force: [Vector3<f64>; 4],
+    /// Force of the particles on the belly shell and trunk, bed frame, N (mean).
+    pub torso_force: Vector3<f64>,
+    /// Gravity in the trunk frame, m/s^2.
+    pub gravity_base: Vector3<f64>,
+    /// Trunk origin, bed frame, m.
+    pub base_position: Vector3<f64>,
+    /// Trunk orientation, trunk to bed frame.
+    pub base_orientation: UnitQuaternion<f64>,
+    /// Velocity of the trunk origin, bed frame, m/s.
+    pub base_velocity: Vector3<f64>,
+}
+
+/// How a replay ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReplayEnd {
+    /// The whole trajectory was replayed.
+    Completed,
+    /// The state became non-finite.
+    Diverged(String),
+    /// The trunk tipped over.
+    Fell(String),
+    /// The robot reached the bed's end wall or floor: the bed was too small.
+    LeftTheBed(String),
+}
+
+/// Everything a replay produced.
+#[derive(Clone, Debug)]
+pub struct ReplayOutcome {
+    /// One sample per trajectory sample.
+    pub samples: Vec<ReplaySample>,
+    /// How it ended.
+    pub end: ReplayEnd,
+    /// Smallest distance between the robot and the bed floor over the replay, m.
+    pub min_floor_clearance: f64,
+    /// Smallest distance between the robot and a side wall, m.
+    pub min_side_clearance: f64,
+    /// Sum over the steps of the moving particles.
+    pub particle_steps: u64,
+    /// DEM steps taken.
+    pub steps: u64,
+    /// Largest number of moving particles at once.
+    pub max_active: usize,
+    /// Neighbour-list rebuilds.
+    pub rebuilds: u64,
+}
+
+/// One robot-particle contact's push on the particle (the robot gets the opposite).
+#[derive(Clone, Copy, Debug)]
+struct ParticleLoad {
+    particle: usize,
+    force: Vector3<f64>,
+    torque: Vector3<f64>,
+    point: Vector3<f64>,
+    rolling: Vector3<f64>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    particle: u32,
+    history: ContactHistory,
+}
+
+/// Loads the robot received in one step.
+#[derive(Clone, Copy, Debug, Default)]
+struct RobotLoad {
+    force: Vector3<f64>,
+    moment: Vector3<f64>,
+    torso: Vector3<f64>,
+    joint: [f64; NUM_JOINTS],
+}
+
+/// The coupled robot and bed.
+pub struct Replay<'a> {
+    model: &'a RobotModel,
+    system: GranularSystem,
+    base: FloatingBase,
+    bodies: Vec<RobotBody>,
+    law: ContactLaw,
+    /// Particles near each body, sorted, with their contact histories.
+    candidates: Vec<Vec<Candidate>>,
+    /// How far each body may have moved since its list was built, m.
+    travel_since_build: Vec<f64>,
+    rebuilds_at_build: u64,
+    margin: f64,
+    diameter: f64,
+}
+
+impl<'a> Replay<'a> {
+    /// The robot placed on `bed` in the pose of the trajectory's first sample, trunk level
+    /// with the floor, `drop_gap` above the bed surface.
+    pub fn new(
+        model: &'a RobotModel,
+        bed: &Bed,
+        first_q: [f64; NUM_JOINTS],
+        settings: &ReplaySettings,
+        lift: f64,
+    ) -> Result<Self, ShapeError> {
+        let bodies = robot_bodies(model)?;
+        let mut system = bed.spec.system(bed.particles.clone());
+        let surface = bed.surface_height(settings.start_x, 0.0);
+        let z = surface + model.shell_depth_below_trunk() + settings.drop_gap + lift;
+        let bodies_count = bodies.len();
+        let base = FloatingBase::at_rest(
+            model,
+            Vector3::new(settings.start_x, 0.0, z),
+            UnitQuaternion::identity(),
+            first_q,
+            [0.0; NUM_JOINTS],
+        );
+        system.set_active_region(None);
+        Ok(Self {
+            model,
+            law: bed.spec.steel_law(),
+            system,
+            base,
+            bodies,
+            candidates: vec![Vec::new(); bodies_count],
+            travel_since_build: vec![f64::INFINITY; bodies_count],
+            rebuilds_at_build: u64::MAX,
+            margin: settings.active_margin_diameters * bed.spec.particle_diameter,
+            diameter: bed.spec.particle_diameter,
+        })
+    }
+
+    /// The robot's bounding box in the bed frame.
+    fn robot_box(&self) -> Region {
+        let mut lo = Vector3::repeat(f64::INFINITY);
+        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+        for body in &self.bodies {
+            let pose = self.base.frame(body.part);
+            for k in 0..3 {
+                let mut d = Vector3::zeros();
+                d[k] = 1.0;
+                hi[k] = hi[k].max(body.shape.support(&pose, &d));
+                lo[k] = lo[k].min(-body.shape.support(&pose, &-d));
+            }
+        }
+        Region { lo, hi }
+    }
+
+    /// Rebuilds the candidate list of every body that has moved half the skin since its
+    /// last build (all of them after a particle-list rebuild). A candidate is a moving
+    /// particle within the skin of the body's surface.
+    fn refresh_candidates(&mut self, dt: f64) {
+        let skin = self.system.skin();
+        let all = self.system.rebuilds() != self.rebuilds_at_build;
+        self.rebuilds_at_build = self.system.rebuilds();
+        let mut active: Option<Vec<u32>> = None;
+        for b in 0..self.bodies.len() {
+            let body = &self.bodies[b];
+            let pose = self.base.frame(body.part);
+            let (c, rho) = body.shape.bounding_sphere();
+            let centre = pose.origin + pose.rotation * c;
+            let (v, w) = self.base.point_velocity(body.part, &centre);
+            self.travel_since_build[b] += (v.norm() + w.norm() * rho) * dt;
+            if !all && self.travel_since_build[b] <= 0.5 * skin {
+                continue;
+            }
+            let p = &self.system.particles;
+            let system = &self.system;
+            let active = active.get_or_insert_with(|| {
+                (0..p.len() as u32)
+                    .filter(|&i| system.is_active(i as usize))
+                    .collect()
+            });
+            let old = std::mem::take(&mut self.candidates[b]);
+            self.candidates[b] = active
+                .par_iter()
+                .with_min_len(256)
+                .filter(|&&i| {
+                    let i = i as usize;
+                    let reach = rho + p.radius[i] + skin;
+                    (p.position[i] - centre).norm_squared() < reach * reach
+                        && body.shape.within(&pose, &p.position[i], p.radius[i] + skin)
+                })
+                .map(|&particle| {
+                    let history = old
+                        .binary_search_by_key(&particle, |c| c.particle)
+                        .map(|k| old[k].history)
+                        .unwrap_or_default();
+                    Candidate { particle, history }
+                })
+                .collect();
+            self.travel_since_build[b] = 0.0;
+        }
+    }
+
+    /// Robot-particle contact forces of the current state, applied to the particles; the
+    /// robot's share is returned.
+    fn robot_contacts(&mut self) -> RobotLoad {
+        let dt = self.system.dt;
+        let law = &self.law;
+        let p = &self.system.particles;
+        let base = &self.base;
+        let com = base.com();
+        let mut particle_loads = Vec::new();
+        let mut load = RobotLoad::default();
+        for (body, candidates) in self.bodies.iter().zip(self.candidates.iter_mut()) {
+            let pose = base.frame(body.part);
+            let results: Vec<Option<ParticleLoad>> = candidates
+                .par_iter_mut()
+                .with_min_len(64)
+                .map(|c| {
+                    let i = c.particle as usize;
+                    let Some(touch) = body.shape.touch(&pose, &p.position[i], p.radius[i]) else {
+                        c.history = ContactHistory::default();
+                        return None;
+                    };
+                    let n = touch.normal;
+                    let r = p.radius[i];
+                    let arm = r - 0.5 * touch.overlap;
+                    let point = p.position[i] - arm * n;
+                    let (v_body, w_body) = base.point_velocity(body.part, &point);
+                    let radius = if touch.curvature_radius.is_finite() {
+                        r * touch.curvature_radius / (r + touch.curvature_radius)
+                    } else {
+                        r
+                    };
+                    let state = ContactState {
+                        overlap: touch.overlap,
+                        normal: n,
+                        radius,
+                        rolling_radius: arm,
+                        mass: p.mass[i],
+                        relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm * n)) - v_body,
+                        relative_spin: p.spin[i] - w_body,
+                    };
+                    let out = law.force(&state, &mut c.history, dt);
+                    Some(ParticleLoad {
+                        particle: i,
+                        force: out.force,
+                        torque: (-arm * n).cross(&out.tangential) + out.rolling_moment,
+                        point,
+                        rolling: out.rolling_moment,
+                    })
+                })
+                .collect();
+            for l in results.into_iter().flatten() {
+                let on_robot = -l.force;
+                load.force += on_robot;
+                load.moment += (l.point - com).cross(&on_robot) - l.rolling;
+                if body.part == TRUNK_PART {
+                    load.torso += on_robot;
+                } else {
+                    let tau = base.generalised_force(body.part, &l.point, &on_robot);
+                    for (a, b) in load.joint.iter_mut().zip(tau) {
+                        *a += b;
+                    }
+                }
+                particle_loads.push(l);
+            }
+        }
+        for l in particle_loads {
+            self.system.add_load(l.particle, l.force, l.torque);
+        }
+        load
+    }
+
+    /// Runs the replay of `trajectory`; `progress` gets the fraction done now and then.
+    pub fn run(
+        mut self,
+        trajectory: &JointTrajectory,
+        settings: &ReplaySettings,
+        progress: &mut dyn FnMut(f64),
+    ) -> ReplayOutcome {
+        let dt = self.system.dt;
+        let g = self.system.gravity;
+        let n = trajectory.time.len();
+        let t0 = trajectory.time.first().copied().unwrap_or(0.0);
+        let t_end = trajectory.time.last().copied().unwrap_or(0.0);
+        let total = settings.settle_time + (t_end - t0);
+        let mut outcome = ReplayOutcome {
+            samples: Vec::with_capacity(n),
+            end: ReplayEnd::Completed,
+            min_floor_clearance: f64::INFINITY,
+            min_side_clearance: f64::INFINITY,
+            particle_steps: 0,
+            steps: 0,
+            max_active: 0,
+            rebuilds: 0,
+        };
+        let mut sum = RobotLoad::default();
+        let mut sum_steps = 0u32;
+        let mut next_sample = 0usize;
+        let mut clock = 0.0;
+        let width = self.system.container.width;
+        let length = self.system.container.length;
+        let mut last_report = 0.0;
+        let mut region: Option<Region> = None;
+        while next_sample < n {
+            // Trajectory time of the state after this step.
+            let t_next = t0 + (clock + dt - settings.settle_time);
+            let (q, qdot) = if clock + dt < settings.settle_time {
+                (trajectory.q[0], [0.0; NUM_JOINTS])
+            } else {
+                trajectory.at(t_next)
+            };
+            let bounds = self.robot_box();
+            outcome.min_floor_clearance = outcome.min_floor_clearance.min(bounds.lo.z);
+            outcome.min_side_clearance = outcome
+                .min_side_clearance
+                .min(0.5 * width - bounds.hi.y)
+                .min(bounds.lo.y + 0.5 * width);
+            // The robot must stay a margin away from the end and side walls and half a
+            // diameter above the floor; otherwise the bed was too small for the run.
+            let wall = if bounds.hi.x + self.margin > length {
+                Some("downhill end wall")
+            } else if bounds.lo.x < self.margin {
+                Some("uphill end wall")
+            } else if bounds.hi.y.max(-bounds.lo.y) + self.margin > 0.5 * width {
+                Some("side wall")
+            } else if bounds.lo.z < 0.5 * self.diameter {
+                Some("floor")
+            } else {
+                None
+            };
+            if let Some(wall) = wall {
+                outcome.end = ReplayEnd::LeftTheBed(format!(
+                    "at t = {clock:.2} s the robot reached the bed's {wall} (robot box x {:.3}..{:.3}, y {:.3}..{:.3} m in a {length} x {width} m bed, lowest point {:.4} m above the floor)",
+                    bounds.lo.x, bounds.hi.x, bounds.lo.y, bounds.hi.y, bounds.lo.z
+                ));
+                break;
+            }
+            // The moving region is the robot's box plus the margin; it is moved only once
+            // the robot has used up half the margin, so that it changes (and the lists are
+            // rebuilt for it) rarely.
+            let half = Vector3::repeat(0.5 * self.margin);
+            let inside = region.is_some_and(|r: Region| {
+                r.contains(&(bounds.lo - half)) && r.contains(&(bounds.hi + half))
+            });
+            if !inside {
+                let m = Vector3::repeat(self.margin);
+                let fresh = Region {
+                    lo: Vector3::new(bounds.lo.x - m.x, bounds.lo.y - m.y, f64::NEG_INFINITY),
+                    hi: bounds.hi + m,
+                };
+                region = Some(fresh);
+                self.system.set_active_region(region);
+            }
+            self.system.prepare();
+            self.refresh_candidates(dt);
+            self.system.compute_forces();
+            let load = self.robot_contacts();
+            self.system.integrate();
+            self.base.step(dt, &load.force, &load.moment, &g, q, qdot);
+            clock += dt;
+            outcome.steps += 1;
+            let active = self.system.active_count();
+            outcome.particle_steps += active as u64;
+            outcome.max_active = outcome.max_active.max(active);
+            if clock >= settings.settle_time {
+                sum.torso += load.torso;
+                for (a, b) in sum.joint.iter_mut().zip(load.joint) {
+                    *a += b;
+                }
+                sum_steps += 1;
+            }
+            let state_ok = self.base.com().iter().all(|v| v.is_finite())
+                && self.base.base_spin().iter().all(|v| v.is_finite());
+            if !state_ok {
+                outcome.end =
+                    ReplayEnd::Diverged(format!("non-finite robot state at t = {clock:.3} s"));
+                break;
+            }
+            let up = self.base.orientation() * Vector3::z();
+            if up.z < 0.5 {
+                outcome.end = ReplayEnd::Fell(format!(
+                    "trunk tilted {:.0} degrees from the bed normal",
+                    up.z.clamp(-1.0, 1.0).acos().to_degrees()
+                ));
+                break;
+            }
+            while next_sample < n
+                && clock >= settings.settle_time
+                && t0 + clock - settings.settle_time + 0.5 * dt >= trajectory.time[next_sample]
+            {
+                let k = next_sample;
+                let scale = 1.0 / f64::from(sum_steps.max(1));
+                let rotation = self.base.orientation();
+                let to_base = rotation.inverse();
+                let mut foot_force = [Vector3::zeros(); 4];
+                for leg in Leg::ALL {
+                    let j = 3 * leg.index();
+                    let ql = [
+                        trajectory.q[k][j],
+                        trajectory.q[k][j + 1],
+                        trajectory.q[k][j + 2],
+                    ];
+                    let tau =
+                        Vector3::new(sum.joint[j], sum.joint[j + 1], sum.joint[j + 2]) * scale;
+                    let jt = self.model.leg(leg).foot_jacobian(&ql).transpose();
+                    foot_force[leg.index()] = jt
+                        .try_inverse()
+                        .map_or_else(Vector3::zeros, |inv| inv * tau);
+                }
+                outcome.samples.push(ReplaySample {
+                    time: trajectory.time[k],
+                    q: trajectory.q[k],
+                    qdot: trajectory.qdot[k],
+                    foot_force,
+                    torso_force: sum.torso * scale,
+                    gravity_base: to_base * g,
+                    base_position: self.base.base_position(),
+                    base_orientation: rotation,
+                    base_velocity: self.base.base_velocity(),
+                });
+                sum = RobotLoad::default();
+                sum_steps = 0;
+                next_sample += 1;
+            }
+            if clock - last_report > 0.01 * total {
+                last_report = clock;
+                progress((clock / total).min(1.0));
+            }
+        }
+        outcome.rebuilds = self.system.rebuilds();
+        progress(1.0);
+        outcome
+    }
+
+    /// The bed system (for inspection).
+    pub fn system(&self) -> &GranularSystem {
+        &self.system
+    }
+
+    /// The robot (for inspection).
+    pub fn base(&self) -> &FloatingBase {
+        &self.base
+    }
+}
