@@ -48,13 +48,7 @@ fn mode_name(mode: Mode) -> &'static str {
 }
 
 fn status_name(status: RunStatus) -> &'static str {
-    match status {
-        RunStatus::Ok => "ok",
-        RunStatus::Fell => "fell",
-        RunStatus::Timeout => "timeout",
-        RunStatus::Diverged => "diverged",
-        RunStatus::LeftBed => "left-bed",
-    }
+    status.label()
 }
 
 /// The runs table: one row per run, every record field.

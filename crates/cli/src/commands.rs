@@ -89,7 +89,7 @@ pub struct ReplayArgs {
     #[arg(long, required = true)]
     pub granular: bool,
     /// The rigid sliding run's bag (`glissade run --mode slide --log`).
-    #[arg(long, conflicts_with_all = ["slope", "mu_s", "seed"])]
+    #[arg(long, conflicts_with_all = ["slope", "mu_s", "seed", "distance"])]
     pub from: Option<PathBuf>,
     /// Re-simulate the rigid sliding run on this slope, degrees.
     #[arg(long, required_unless_present = "from")]
@@ -100,6 +100,9 @@ pub struct ReplayArgs {
     /// Seed of the rigid run.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Distance of the re-simulated rigid run's measured window, m (SPEC: 2).
+    #[arg(long, default_value_t = 2.0)]
+    pub distance: f64,
     /// Mean particle diameter, m.
     #[arg(long, default_value_t = GranularOptions::default().particle_diameter)]
     pub particle_diameter: f64,
@@ -430,7 +433,11 @@ fn replay(args: &ReplayArgs) -> anyhow::Result<GranularRun> {
                 args.mu_s, args.seed
             );
             let params = ControllerParams::default();
-            let spec = EpisodeSpec::new(Mode::Slide, params.slide.speed_mps);
+            if !(args.distance.is_finite() && args.distance > 0.0 && args.distance <= 20.0) {
+                anyhow::bail!("--distance {} is not allowed: 0 < d <= 20 m", args.distance);
+            }
+            let spec =
+                EpisodeSpec::with_distance(Mode::Slide, params.slide.speed_mps, args.distance);
             rigid_source(&model, &scenario, &params, &spec)?
         }
         (None, None) => anyhow::bail!("give --from RUN.mcap or --slope DEG"),
@@ -496,7 +503,7 @@ fn print_record(r: &RunRecord) {
         ("duration", format!("{:.3} s", r.duration_s)),
         ("mean speed", format!("{:.4} m/s", r.mean_speed_mps)),
         ("CoT", cot),
-        ("status", format!("{:?}", r.status).to_lowercase()),
+        ("status", r.status.label().to_string()),
     ];
     for (name, value) in rows {
         println!("{name:<18} {value}");

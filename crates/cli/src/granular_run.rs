@@ -122,10 +122,10 @@ pub fn replay_granular(
     options: &GranularOptions,
     progress: &mut dyn FnMut(&str, f64),
 ) -> anyhow::Result<GranularRun> {
-    let started = Instant::now();
     let gravity = source.signals.gravity;
     let spec = options.bed_spec(source.slope_deg, gravity);
     let bed = load_or_generate(&spec, &options.cache_dir, &mut |f| progress("bed", f))?;
+    let started = Instant::now();
     let rows = &source.signals.rows;
     let first = rows
         .first()

@@ -45,6 +45,19 @@ pub enum RunStatus {
     LeftBed,
 }
 
+impl RunStatus {
+    /// The status's name in tables and records.
+    pub fn label(self) -> &'static str {
+        match self {
+            RunStatus::Ok => "ok",
+            RunStatus::Fell => "fell",
+            RunStatus::Timeout => "timeout",
+            RunStatus::Diverged => "diverged",
+            RunStatus::LeftBed => "left-bed",
+        }
+    }
+}
+
 /// Everything `glissade run` reports about a run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
@@ -116,7 +129,8 @@ pub struct GranularSummary {
     pub rigid_cot: Option<f64>,
     /// Distance the rigid-ramp run covered in the same window, m.
     pub rigid_distance_m: f64,
-    /// Wall-clock time of the replay, s (not reproducible; kept out of runs.csv).
+    /// Wall-clock time of the replay (bed preparation excluded), s (not reproducible; kept
+    /// out of runs.csv).
     pub wall_time_s: f64,
 }
 

@@ -58,6 +58,19 @@ pub struct GranularBlock {
     pub bed: GranularOptions,
 }
 
+impl Default for GranularBlock {
+    /// SPEC section 8's block, disabled.
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            slopes_deg: vec![5.0, 20.0],
+            mu_s: vec![0.6],
+            repetitions: 10,
+            bed: GranularOptions::default(),
+        }
+    }
+}
+
 /// The whole sweep.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -76,7 +89,9 @@ pub struct SweepConfig {
     pub slide: SlideGrid,
     /// Comparison pairs.
     pub comparison: Comparison,
-    /// Granular replays.
+    /// Granular replays (absent in configurations written before the block existed:
+    /// then disabled).
+    #[serde(default)]
     pub granular: GranularBlock,
 }
 
@@ -301,7 +316,19 @@ mod tests {
             c.slide.slopes_deg.len() * c.slide.mu_s.len() * c.repetitions,
             400
         );
+        let g = &c.granular;
+        assert!(g.enabled);
+        assert_eq!(g.slopes_deg.len() * g.mu_s.len() * g.repetitions, 20);
         assert_eq!(SweepConfig::from_toml(&c.to_toml()).expect("round trip"), c);
+        // A configuration written before the granular block existed still reads, without it.
+        let old = c.to_toml();
+        let old = &old[..old.find("[granular]").expect("granular table")];
+        assert!(
+            !SweepConfig::from_toml(old)
+                .expect("old config")
+                .granular
+                .enabled
+        );
     }
 
     #[test]
@@ -313,6 +340,10 @@ mod tests {
             SweepConfig::default_text().replace("mu_s = [0.4, 0.5, 0.6, 0.7, 0.8]", "mu_s = []");
         let err = SweepConfig::from_toml(&empty).expect_err("empty grid");
         assert!(err.to_string().contains("slide.mu_s"), "{err}");
+        let coarse = SweepConfig::default_text()
+            .replace("particle_diameter = 0.02", "particle_diameter = 0.5");
+        let err = SweepConfig::from_toml(&coarse).expect_err("granular bed");
+        assert!(err.to_string().contains("particle_diameter"), "{err}");
         let steep = SweepConfig::default_text().replacen("30.0, 35.0]", "30.0, 65.0]", 1);
         let err = SweepConfig::from_toml(&steep).expect_err("out of range");
         assert!(err.to_string().contains("walk.slopes_deg"), "{err}");

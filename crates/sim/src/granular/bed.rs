@@ -77,8 +77,8 @@ impl Default for BedSpec {
         Self {
             slope_deg: 5.0,
             gravity: 1.62,
-            length: 3.5,
-            width: 1.2,
+            length: 5.0,
+            width: 2.0,
             depth: 0.10,
             particle_diameter: 0.02,
             size_spread: 0.1,
@@ -201,9 +201,9 @@ impl BedSpec {
         ContactLaw::new(&self.gravel(), &self.steel(), SurfacePair::GRAVEL_STEEL)
     }
 
-    /// Neighbour-list skin: 15 % of the mean diameter.
+    /// Neighbour-list skin: 20 % of the mean diameter.
     pub fn skin(&self) -> f64 {
-        0.15 * self.particle_diameter
+        0.2 * self.particle_diameter
     }
 
     /// A system of `particles` with this spec's laws, gravity and step.

@@ -61,15 +61,30 @@ impl NeighbourList {
 
     /// Rebuilds the list from `position` and `radius`; histories of surviving pairs are kept.
     pub fn rebuild(&mut self, position: &[Vector3<f64>], radius: &[f64]) {
+        self.rebuild_range(position, radius, 0..position.len());
+    }
+
+    /// Rebuilds the list with the pairs among the particles of `range` only (the others
+    /// get no pairs); histories of surviving pairs are kept.
+    pub fn rebuild_range(
+        &mut self,
+        position: &[Vector3<f64>],
+        radius: &[f64],
+        range: std::ops::Range<usize>,
+    ) {
         let n = position.len();
-        if n == 0 {
-            *self = Self::new(self.skin);
+        let range = range.start.min(n)..range.end.min(n);
+        if range.is_empty() {
+            let skin = self.skin;
+            *self = Self::new(skin);
+            self.row_start = vec![0; n + 1];
+            self.reference = position.to_vec();
             return;
         }
-        let r_max = radius.iter().copied().fold(0.0, f64::max);
+        let r_max = radius[range.clone()].iter().copied().fold(0.0, f64::max);
         let cell = 2.0 * r_max + self.skin;
-        let (mut lo, mut hi) = (position[0], position[0]);
-        for p in position {
+        let (mut lo, mut hi) = (position[range.start], position[range.start]);
+        for p in &position[range.clone()] {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
@@ -82,7 +97,10 @@ impl NeighbourList {
         let cells = dims[0] * dims[1] * dims[2];
         // Counting sort of particle indices by cell.
         let mut start = vec![0u32; cells + 1];
-        let owner: Vec<usize> = position.iter().map(|p| flat(cell_of(p))).collect();
+        let owner: Vec<usize> = position[range.clone()]
+            .iter()
+            .map(|p| flat(cell_of(p)))
+            .collect();
         for &c in &owner {
             start[c + 1] += 1;
         }
@@ -90,13 +108,14 @@ impl NeighbourList {
             start[c + 1] += start[c];
         }
         let mut fill = start.clone();
-        let mut sorted = vec![0u32; n];
-        for (i, &c) in owner.iter().enumerate() {
-            sorted[fill[c] as usize] = i as u32;
+        let mut sorted = vec![0u32; owner.len()];
+        for (k, &c) in owner.iter().enumerate() {
+            sorted[fill[c] as usize] = (range.start + k) as u32;
             fill[c] += 1;
         }
         let skin = self.skin;
-        let rows: Vec<Vec<u32>> = (0..n)
+        let rows: Vec<Vec<u32>> = range
+            .clone()
             .into_par_iter()
             .with_min_len(256)
             .map(|i| {
@@ -128,12 +147,12 @@ impl NeighbourList {
             })
             .collect();
         let mut pairs = Vec::with_capacity(rows.iter().map(Vec::len).sum());
-        let mut row_start = Vec::with_capacity(n + 1);
-        for (i, row) in rows.iter().enumerate() {
+        let mut row_start = vec![0u32; range.start];
+        for (k, row) in rows.iter().enumerate() {
             row_start.push(pairs.len() as u32);
-            pairs.extend(row.iter().map(|&j| [i as u32, j]));
+            pairs.extend(row.iter().map(|&j| [(range.start + k) as u32, j]));
         }
-        row_start.push(pairs.len() as u32);
+        row_start.resize(n + 1, pairs.len() as u32);
         let history = pairs
             .par_iter()
             .map(|&[i, j]| self.history_of(i, j).unwrap_or_default())

@@ -180,6 +180,8 @@ pub struct Replay<'a> {
     rebuilds_at_build: u64,
     margin: f64,
     diameter: f64,
+    /// Distance beyond contact at which a particle becomes a body's candidate, m.
+    skin: f64,
 }
 
 impl<'a> Replay<'a> {
@@ -193,7 +195,13 @@ impl<'a> Replay<'a> {
         lift: f64,
     ) -> Result<Self, ShapeError> {
         let bodies = robot_bodies(model)?;
-        let mut system = bed.spec.system(bed.particles.clone());
+        // Sorted along x, the moving region is one contiguous index range (a bed that crept
+        // while it settled on a slope is no longer quite in the order it was poured in).
+        let particles = bed
+            .particles
+            .clone()
+            .sorted_spatially(bed.spec.particle_diameter);
+        let mut system = bed.spec.system(particles);
         let surface = bed.surface_height(settings.start_x, 0.0);
         let z = surface + model.shell_depth_below_trunk() + settings.drop_gap + lift;
         let bodies_count = bodies.len();
@@ -216,6 +224,7 @@ impl<'a> Replay<'a> {
             rebuilds_at_build: u64::MAX,
             margin: settings.active_margin_diameters * bed.spec.particle_diameter,
             diameter: bed.spec.particle_diameter,
+            skin: 0.25 * bed.spec.particle_diameter,
         })
     }
 
@@ -239,10 +248,9 @@ impl<'a> Replay<'a> {
     /// last build (all of them after a particle-list rebuild). A candidate is a moving
     /// particle within the skin of the body's surface.
     fn refresh_candidates(&mut self, dt: f64) {
-        let skin = self.system.skin();
+        let skin = self.skin;
         let all = self.system.rebuilds() != self.rebuilds_at_build;
         self.rebuilds_at_build = self.system.rebuilds();
-        let mut active: Option<Vec<u32>> = None;
         for b in 0..self.bodies.len() {
             let body = &self.bodies[b];
             let pose = self.base.frame(body.part);
@@ -254,12 +262,7 @@ impl<'a> Replay<'a> {
                 continue;
             }
             let p = &self.system.particles;
-            let system = &self.system;
-            let active = active.get_or_insert_with(|| {
-                (0..p.len() as u32)
-                    .filter(|&i| system.is_active(i as usize))
-                    .collect()
-            });
+            let active = self.system.active_indices();
             let old = std::mem::take(&mut self.candidates[b]);
             self.candidates[b] = active
                 .par_iter()
@@ -292,46 +295,59 @@ impl<'a> Replay<'a> {
         let com = base.com();
         let mut particle_loads = Vec::new();
         let mut load = RobotLoad::default();
-        for (body, candidates) in self.bodies.iter().zip(self.candidates.iter_mut()) {
-            let pose = base.frame(body.part);
-            let results: Vec<Option<ParticleLoad>> = candidates
-                .par_iter_mut()
-                .with_min_len(64)
-                .map(|c| {
-                    let i = c.particle as usize;
-                    let Some(touch) = body.shape.touch(&pose, &p.position[i], p.radius[i]) else {
-                        c.history = ContactHistory::default();
-                        return None;
-                    };
-                    let n = touch.normal;
-                    let r = p.radius[i];
-                    let arm = r - 0.5 * touch.overlap;
-                    let point = p.position[i] - arm * n;
-                    let (v_body, w_body) = base.point_velocity(body.part, &point);
-                    let radius = if touch.curvature_radius.is_finite() {
-                        r * touch.curvature_radius / (r + touch.curvature_radius)
-                    } else {
-                        r
-                    };
-                    let state = ContactState {
-                        overlap: touch.overlap,
-                        normal: n,
-                        radius,
-                        rolling_radius: arm,
-                        mass: p.mass[i],
-                        relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm * n)) - v_body,
-                        relative_spin: p.spin[i] - w_body,
-                    };
-                    let out = law.force(&state, &mut c.history, dt);
-                    Some(ParticleLoad {
-                        particle: i,
-                        force: out.force,
-                        torque: (-arm * n).cross(&out.tangential) + out.rolling_moment,
-                        point,
-                        rolling: out.rolling_moment,
+        // One parallel pass over every body's candidates.
+        let bodies = &self.bodies;
+        let per_body: Vec<Vec<Option<ParticleLoad>>> = self
+            .candidates
+            .par_iter_mut()
+            .zip(bodies.par_iter())
+            .map(|(candidates, body)| {
+                let pose = base.frame(body.part);
+                candidates
+                    .par_iter_mut()
+                    .with_min_len(64)
+                    .map(|c| {
+                        let i = c.particle as usize;
+                        let Some(touch) = body.shape.touch(&pose, &p.position[i], p.radius[i])
+                        else {
+                            if c.history != ContactHistory::default() {
+                                c.history = ContactHistory::default();
+                            }
+                            return None;
+                        };
+                        let n = touch.normal;
+                        let r = p.radius[i];
+                        let arm = r - 0.5 * touch.overlap;
+                        let point = p.position[i] - arm * n;
+                        let (v_body, w_body) = base.point_velocity(body.part, &point);
+                        let radius = if touch.curvature_radius.is_finite() {
+                            r * touch.curvature_radius / (r + touch.curvature_radius)
+                        } else {
+                            r
+                        };
+                        let state = ContactState {
+                            overlap: touch.overlap,
+                            normal: n,
+                            radius,
+                            rolling_radius: arm,
+                            mass: p.mass[i],
+                            relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm * n))
+                                - v_body,
+                            relative_spin: p.spin[i] - w_body,
+                        };
+                        let out = law.force(&state, &mut c.history, dt);
+                        Some(ParticleLoad {
+                            particle: i,
+                            force: out.force,
+                            torque: (-arm * n).cross(&out.tangential) + out.rolling_moment,
+                            point,
+                            rolling: out.rolling_moment,
+                        })
                     })
-                })
-                .collect();
+                    .collect()
+            })
+            .collect();
+        for (body, results) in bodies.iter().zip(per_body) {
             for l in results.into_iter().flatten() {
                 let on_robot = -l.force;
                 load.force += on_robot;
@@ -351,6 +367,46 @@ impl<'a> Replay<'a> {
             self.system.add_load(l.particle, l.force, l.torque);
         }
         load
+    }
+
+    /// The sample of trajectory row `k`: the state now and the robot's loads averaged over
+    /// the `steps` DEM steps since the previous sample.
+    fn sample(
+        &self,
+        trajectory: &JointTrajectory,
+        k: usize,
+        sum: &RobotLoad,
+        steps: u32,
+        gravity: &Vector3<f64>,
+    ) -> ReplaySample {
+        let scale = 1.0 / f64::from(steps.max(1));
+        let rotation = self.base.orientation();
+        let to_base = rotation.inverse();
+        let mut foot_force = [Vector3::zeros(); 4];
+        for leg in Leg::ALL {
+            let j = 3 * leg.index();
+            let q = [
+                trajectory.q[k][j],
+                trajectory.q[k][j + 1],
+                trajectory.q[k][j + 2],
+            ];
+            let tau = Vector3::new(sum.joint[j], sum.joint[j + 1], sum.joint[j + 2]) * scale;
+            let jt = self.model.leg(leg).foot_jacobian(&q).transpose();
+            foot_force[leg.index()] = jt
+                .try_inverse()
+                .map_or_else(Vector3::zeros, |inv| inv * tau);
+        }
+        ReplaySample {
+            time: trajectory.time[k],
+            q: trajectory.q[k],
+            qdot: trajectory.qdot[k],
+            foot_force,
+            torso_force: sum.torso * scale,
+            gravity_base: to_base * gravity,
+            base_position: self.base.base_position(),
+            base_orientation: rotation,
+            base_velocity: self.base.base_velocity(),
+        }
     }
 
     /// Runs the replay of `trajectory`; `progress` gets the fraction done now and then.
@@ -471,36 +527,8 @@ impl<'a> Replay<'a> {
                 && clock >= settings.settle_time
                 && t0 + clock - settings.settle_time + 0.5 * dt >= trajectory.time[next_sample]
             {
-                let k = next_sample;
-                let scale = 1.0 / f64::from(sum_steps.max(1));
-                let rotation = self.base.orientation();
-                let to_base = rotation.inverse();
-                let mut foot_force = [Vector3::zeros(); 4];
-                for leg in Leg::ALL {
-                    let j = 3 * leg.index();
-                    let ql = [
-                        trajectory.q[k][j],
-                        trajectory.q[k][j + 1],
-                        trajectory.q[k][j + 2],
-                    ];
-                    let tau =
-                        Vector3::new(sum.joint[j], sum.joint[j + 1], sum.joint[j + 2]) * scale;
-                    let jt = self.model.leg(leg).foot_jacobian(&ql).transpose();
-                    foot_force[leg.index()] = jt
-                        .try_inverse()
-                        .map_or_else(Vector3::zeros, |inv| inv * tau);
-                }
-                outcome.samples.push(ReplaySample {
-                    time: trajectory.time[k],
-                    q: trajectory.q[k],
-                    qdot: trajectory.qdot[k],
-                    foot_force,
-                    torso_force: sum.torso * scale,
-                    gravity_base: to_base * g,
-                    base_position: self.base.base_position(),
-                    base_orientation: rotation,
-                    base_velocity: self.base.base_velocity(),
-                });
+                let sample = self.sample(trajectory, next_sample, &sum, sum_steps, &g);
+                outcome.samples.push(sample);
                 sum = RobotLoad::default();
                 sum_steps = 0;
                 next_sample += 1;

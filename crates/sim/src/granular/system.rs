@@ -72,6 +72,8 @@ pub struct GranularSystem {
     rebuilds: u64,
     /// Index range holding every active particle (the loops over particles cover it only).
     span: std::ops::Range<usize>,
+    /// Indices of the active particles, ascending.
+    active_indices: Vec<u32>,
 }
 
 impl GranularSystem {
@@ -108,6 +110,7 @@ impl GranularSystem {
             torque: vec![Vector3::zeros(); n],
             rebuilds: 0,
             span: 0..n,
+            active_indices: (0..n as u32).collect(),
         }
     }
 
@@ -124,7 +127,12 @@ impl GranularSystem {
 
     /// Number of moving particles.
     pub fn active_count(&self) -> usize {
-        self.active.iter().filter(|&&a| a).count()
+        self.active_indices.len()
+    }
+
+    /// Indices of the moving particles, ascending (as of the last [`Self::prepare`]).
+    pub fn active_indices(&self) -> &[u32] {
+        &self.active_indices
     }
 
     /// Neighbour-list rebuilds so far.
@@ -170,6 +178,9 @@ impl GranularSystem {
             }
             self.active[i] = active;
         }
+        self.active_indices = (0..p.len() as u32)
+            .filter(|&i| self.active[i as usize])
+            .collect();
         let first = self.active.iter().position(|&a| a).unwrap_or(0);
         let last = self
             .active
@@ -180,7 +191,31 @@ impl GranularSystem {
         for (slot, &k) in self.active_pairs.iter().enumerate() {
             self.list.history[k as usize] = self.slot_history[slot];
         }
-        self.list.rebuild(&p.position, &p.radius);
+        // Pairs are needed among the moving particles and their frozen neighbours only: with
+        // the particles sorted along x (beds are) that is the span widened by two cells of x
+        // on each side.
+        let build = match self.region {
+            None => 0..p.len(),
+            Some(_) => {
+                let reach = 2.0 * (2.0 * p.max_radius() + self.list.skin);
+                let (x_lo, x_hi) = self
+                    .span
+                    .clone()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), i| {
+                        (a.min(p.position[i].x), b.max(p.position[i].x))
+                    });
+                let mut start = self.span.start;
+                while start > 0 && p.position[start - 1].x > x_lo - reach {
+                    start -= 1;
+                }
+                let mut end = self.span.end;
+                while end < p.len() && p.position[end].x < x_hi + reach {
+                    end += 1;
+                }
+                start..end
+            }
+        };
+        self.list.rebuild_range(&p.position, &p.radius, build);
         let active = &self.active;
         self.active_pairs = (0..self.list.pairs.len() as u32)
             .filter(|&k| {
@@ -269,7 +304,9 @@ impl GranularSystem {
                     let r = p.radius[i];
                     let overlap = r - (n.dot(&p.position[i]) - c);
                     if overlap <= 0.0 {
-                        *history = ContactHistory::default();
+                        if *history != ContactHistory::default() {
+                            *history = ContactHistory::default();
+                        }
                         continue;
                     }
                     let arm = r - 0.5 * overlap;
@@ -374,7 +411,9 @@ fn pair_load(
     let dist = d.norm();
     let overlap = p.radius[i] + p.radius[j] - dist;
     if overlap <= 0.0 || dist == 0.0 {
-        *history = ContactHistory::default();
+        if *history != ContactHistory::default() {
+            *history = ContactHistory::default();
+        }
         return PairLoad::default();
     }
     let n = d / dist;
