@@ -422,6 +422,10 @@ fn replay(args: &ReplayArgs) -> anyhow::Result<GranularRun> {
             }
         }
         (None, Some(slope)) => {
+            // Bad bed options are reported before the rigid run is simulated.
+            options
+                .bed_spec(slope, glissade_sim::scenario::LUNAR_GRAVITY)
+                .validate()?;
             let scenario = Scenario::new(ScenarioConfig {
                 slope_deg: slope,
                 mu_s: args.mu_s,

@@ -54,3 +54,46 @@ fn bad_run_arguments_exit_with_code_two() {
     assert_eq!(code, 2);
     assert!(stderr.contains("/nonexistent/run.csv"), "{stderr}");
 }
+
+#[test]
+fn bad_replay_arguments_exit_with_code_two_before_any_simulation() {
+    let cache = std::env::temp_dir().join(format!("glissade-cli-replay-{}", std::process::id()));
+    let cache_arg = cache.to_str().expect("utf8");
+    // A particle larger than the bed allows is named, with its range, before the rigid run.
+    let (code, stderr) = glissade(&[
+        "replay",
+        "--granular",
+        "--slope",
+        "5",
+        "--particle-diameter",
+        "0.5",
+        "--cache",
+        cache_arg,
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("particle_diameter") && stderr.contains("100 mm"),
+        "{stderr}"
+    );
+    assert!(
+        !cache.exists(),
+        "no bed may be written for rejected options"
+    );
+    let (code, stderr) = glissade(&[
+        "replay",
+        "--granular",
+        "--slope",
+        "40",
+        "--cache",
+        cache_arg,
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("slope_deg"), "{stderr}");
+    // Without --granular the command says what is missing; without a source as well.
+    let (code, stderr) = glissade(&["replay", "--slope", "5"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--granular"), "{stderr}");
+    let (code, stderr) = glissade(&["replay", "--granular", "--from", "/nonexistent/run.mcap"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("/nonexistent/run.mcap"), "{stderr}");
+}
