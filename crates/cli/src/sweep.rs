@@ -193,6 +193,7 @@ pub fn run_sweep(config: &SweepConfig, options: &SweepOptions) -> anyhow::Result
             run.slope_deg
         ));
         load_or_generate(&spec, &config.granular.bed.cache_dir, &mut |_| {})?;
+        bar.set_message("0 failed");
     }
     let failed = AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()

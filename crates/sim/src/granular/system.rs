@@ -4,7 +4,8 @@
 //! Only *active* particles move. A caller that needs a small moving region (the replay keeps
 //! the particles around the robot) sets [`GranularSystem::set_active_region`]; the others
 //! stay frozen where they settled, still pushing on active neighbours. Pairs of two frozen
-//! particles are not computed, and keep their history.
+//! particles are not computed; away from the moving region they are not even listed, and
+//! lose their history (a bed loaded from the cache carries none, so nothing is lost there).
 //!
 //! The step is split in stages so that a caller can add forces of its own between them:
 //! [`GranularSystem::prepare`] (lists), [`GranularSystem::compute_forces`] (particles and
