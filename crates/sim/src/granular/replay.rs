@@ -133,12 +133,8 @@ pub struct ReplayOutcome {
     pub min_side_clearance: f64,
     /// Sum over the steps of the moving particles.
     pub particle_steps: u64,
-    /// DEM steps taken.
-    pub steps: u64,
     /// Largest number of moving particles at once.
     pub max_active: usize,
-    /// Neighbour-list rebuilds.
-    pub rebuilds: u64,
 }
 
 /// One robot-particle contact's push on the particle (the robot gets the opposite).
@@ -428,9 +424,7 @@ impl<'a> Replay<'a> {
             min_floor_clearance: f64::INFINITY,
             min_side_clearance: f64::INFINITY,
             particle_steps: 0,
-            steps: 0,
             max_active: 0,
-            rebuilds: 0,
         };
         let mut sum = RobotLoad::default();
         let mut sum_steps = 0u32;
@@ -497,7 +491,6 @@ impl<'a> Replay<'a> {
             self.system.integrate();
             self.base.step(dt, &load.force, &load.moment, &g, q, qdot);
             clock += dt;
-            outcome.steps += 1;
             let active = self.system.active_count();
             outcome.particle_steps += active as u64;
             outcome.max_active = outcome.max_active.max(active);
@@ -538,7 +531,6 @@ impl<'a> Replay<'a> {
                 progress((clock / total).min(1.0));
             }
         }
-        outcome.rebuilds = self.system.rebuilds();
         progress(1.0);
         outcome
     }
@@ -546,10 +538,5 @@ impl<'a> Replay<'a> {
     /// The bed system (for inspection).
     pub fn system(&self) -> &GranularSystem {
         &self.system
-    }
-
-    /// The robot (for inspection).
-    pub fn base(&self) -> &FloatingBase {
-        &self.base
     }
 }

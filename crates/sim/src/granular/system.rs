@@ -121,11 +121,6 @@ impl GranularSystem {
         self.region = region;
     }
 
-    /// Whether particle `i` moves.
-    pub fn is_active(&self, i: usize) -> bool {
-        self.active[i]
-    }
-
     /// Number of moving particles.
     pub fn active_count(&self) -> usize {
         self.active_indices.len()
@@ -139,11 +134,6 @@ impl GranularSystem {
     /// Neighbour-list rebuilds so far.
     pub fn rebuilds(&self) -> u64 {
         self.rebuilds
-    }
-
-    /// The neighbour-list skin, m.
-    pub fn skin(&self) -> f64 {
-        self.list.skin
     }
 
     fn region_moved(&self) -> bool {
@@ -368,33 +358,6 @@ impl GranularSystem {
         self.prepare();
         self.compute_forces();
         self.integrate();
-    }
-
-    /// Force the walls exert on the particles now, summed per wall (floor, sides, ends), N.
-    /// Diagnostic; recomputes the contacts without touching their history.
-    pub fn wall_forces(&self) -> [Vector3<f64>; WALLS] {
-        let mut out = [Vector3::zeros(); WALLS];
-        let p = &self.particles;
-        for i in 0..p.len() {
-            for (k, total) in out.iter_mut().enumerate() {
-                let (n, c) = self.container.wall(k);
-                let overlap = p.radius[i] - (n.dot(&p.position[i]) - c);
-                if overlap > 0.0 {
-                    let mut h = self.wall_history[i][k];
-                    let state = ContactState {
-                        overlap,
-                        normal: n,
-                        radius: p.radius[i],
-                        rolling_radius: p.radius[i] - 0.5 * overlap,
-                        mass: p.mass[i],
-                        relative_velocity: p.velocity[i],
-                        relative_spin: p.spin[i],
-                    };
-                    *total += self.wall_law.force(&state, &mut h, 0.0).force;
-                }
-            }
-        }
-        out
     }
 }
 
