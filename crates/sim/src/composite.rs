@@ -113,11 +113,15 @@ pub fn placed_links(model: &RobotModel, q: &[f64; NUM_JOINTS]) -> Vec<PlacedLink
 
 /// The composite rigid body of `model` at joint angles `q` (canonical order).
 pub fn composite_body(model: &RobotModel, q: &[f64; NUM_JOINTS]) -> CompositeBody {
-    let parts = placed_links(model, q);
+    composite_of(&placed_links(model, q))
+}
+
+/// The composite rigid body of placed links.
+pub fn composite_of(parts: &[PlacedLink]) -> CompositeBody {
     let mass: f64 = parts.iter().map(|p| p.mass).sum();
     let com = parts.iter().map(|p| p.mass * p.com).sum::<Vector3<f64>>() / mass;
     let mut inertia = Matrix3::zeros();
-    for p in &parts {
+    for p in parts {
         let d = p.com - com;
         inertia +=
             p.inertia + p.mass * (Matrix3::identity() * d.norm_squared() - d * d.transpose());

@@ -13,7 +13,9 @@
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
-use crate::composite::{PlacedLink, TRUNK_PART, composite_body, leg_link_frames, placed_links};
+use crate::composite::{
+    PlacedLink, TRUNK_PART, composite_body, composite_of, leg_link_frames, placed_links,
+};
 use crate::leg::{Leg, NUM_JOINTS};
 use crate::robot_model::RobotModel;
 
@@ -55,6 +57,11 @@ pub struct FloatingBase {
     base_velocity: Vector3<f64>,
     base_spin: Vector3<f64>,
     com_local: Vector3<f64>,
+    inertia_local_inverse: Matrix3<f64>,
+    /// Linear and angular momentum of the joint motion with the base still, base axes.
+    joint_momentum: (Vector3<f64>, Vector3<f64>),
+    /// Leg link frames in the base frame (hip, thigh, calf, foot per leg).
+    local_frames: [(Vector3<f64>, Rotation3<f64>); LINK_FRAMES - 1],
     axes: [LegAxes; 4],
     frames: [LinkPose; LINK_FRAMES],
 }
@@ -82,6 +89,9 @@ impl FloatingBase {
             base_velocity: Vector3::zeros(),
             base_spin: Vector3::zeros(),
             com_local: Vector3::zeros(),
+            inertia_local_inverse: Matrix3::zeros(),
+            joint_momentum: (Vector3::zeros(), Vector3::zeros()),
+            local_frames: [(Vector3::zeros(), Rotation3::identity()); LINK_FRAMES - 1],
             axes: [LegAxes::default(); 4],
             frames: [LinkPose {
                 rotation: Rotation3::identity(),
@@ -93,6 +103,7 @@ impl FloatingBase {
         let (p, l) = base.momentum_of(&Vector3::zeros(), &Vector3::zeros());
         base.momentum = p;
         base.angular_momentum = l;
+        base.refresh_joints();
         base.refresh();
         base
     }
@@ -119,41 +130,51 @@ impl FloatingBase {
         (p, l)
     }
 
-    /// Recomputes the base pose and twist from the momentum state and the joints.
-    fn refresh(&mut self) {
+    /// Recomputes what depends on the joints alone: link frames, joint axes, the composite
+    /// body, and the momentum the joints carry with the base still (base axes).
+    fn refresh_joints(&mut self) {
         let links: Vec<PlacedLink> = placed_links(&self.model, &self.q);
         self.axes = leg_axes(&self.model, &self.q);
-        let body = composite_body(&self.model, &self.q);
-        self.com_local = body.com;
-        let r = self.orientation.to_rotation_matrix();
-        self.base_position = self.com - r * body.com;
-        // Momentum the joints carry with the base still, in base axes.
+        let body = composite_of(&links);
         let (mut p_j, mut l_j) = (Vector3::zeros(), Vector3::zeros());
         for link in &links {
             let (spin, vel) = joint_motion(&self.axes, &self.qdot, link.part, &link.com);
             p_j += link.mass * vel;
             l_j += link.inertia * spin + link.mass * (link.com - body.com).cross(&vel);
         }
-        let local_l = r.inverse() * self.angular_momentum - l_j;
-        let spin_local = body.inertia.try_inverse().unwrap_or_else(Matrix3::zeros) * local_l;
-        self.base_spin = r * spin_local;
-        let com_velocity = self.momentum / self.mass;
-        self.base_velocity =
-            com_velocity - self.base_spin.cross(&(r * body.com)) - r * (p_j / self.mass);
-        self.frames[TRUNK_PART] = LinkPose {
-            rotation: r,
-            origin: self.base_position,
-        };
+        self.com_local = body.com;
+        self.inertia_local_inverse = body.inertia.try_inverse().unwrap_or_else(Matrix3::zeros);
+        self.joint_momentum = (p_j, l_j);
         for leg in Leg::ALL {
             let k = 3 * leg.index();
             let frames =
                 leg_link_frames(&self.model, leg, &[self.q[k], self.q[k + 1], self.q[k + 2]]);
-            for (part, (origin, rotation)) in frames.into_iter().enumerate() {
-                self.frames[1 + 4 * leg.index() + part] = LinkPose {
-                    rotation: r * rotation,
-                    origin: self.base_position + r * origin,
-                };
+            for (part, frame) in frames.into_iter().enumerate() {
+                self.local_frames[4 * leg.index() + part] = frame;
             }
+        }
+    }
+
+    /// Recomputes the base pose and twist from the momentum state, the orientation and the
+    /// joint terms of [`Self::refresh_joints`].
+    fn refresh(&mut self) {
+        let r = self.orientation.to_rotation_matrix();
+        let (p_j, l_j) = self.joint_momentum;
+        self.base_position = self.com - r * self.com_local;
+        let local_l = r.inverse() * self.angular_momentum - l_j;
+        self.base_spin = r * (self.inertia_local_inverse * local_l);
+        let com_velocity = self.momentum / self.mass;
+        self.base_velocity =
+            com_velocity - self.base_spin.cross(&(r * self.com_local)) - r * (p_j / self.mass);
+        self.frames[TRUNK_PART] = LinkPose {
+            rotation: r,
+            origin: self.base_position,
+        };
+        for (k, (origin, rotation)) in self.local_frames.iter().enumerate() {
+            self.frames[1 + k] = LinkPose {
+                rotation: r * rotation,
+                origin: self.base_position + r * origin,
+            };
         }
     }
 
@@ -173,6 +194,7 @@ impl FloatingBase {
         self.q = q;
         self.qdot = qdot;
         // Spin for the new joints, then turn and move (semi-implicit Euler).
+        self.refresh_joints();
         self.refresh();
         self.orientation = UnitQuaternion::from_scaled_axis(self.base_spin * dt) * self.orientation;
         self.com += dt * self.momentum / self.mass;
