@@ -5,7 +5,7 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use glissade::sim::granular::bed::{BedSpec, generate};
+use glissade::granular::bed::{BedSpec, generate};
 
 fn dem_step(c: &mut Criterion) {
     // 1.2 x 0.8 x 0.1 m of 20 mm gravel, settled under lunar gravity on a 5 degree ramp:

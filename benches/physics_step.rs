@@ -5,10 +5,10 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glissade::sim::{
+use glissade::model::{
     JointTorques, Leg, LegJoint, NUM_JOINTS, RobotModel, Scenario, ScenarioConfig, StartState,
-    World,
 };
+use glissade::sim::World;
 
 fn standing_joints() -> [f64; NUM_JOINTS] {
     let mut q = [0.0; NUM_JOINTS];

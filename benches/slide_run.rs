@@ -5,9 +5,9 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glissade::cli::locomotion_run::run_slide;
 use glissade::control::slide::SlideParams;
-use glissade::sim::{RobotModel, Scenario, ScenarioConfig};
+use glissade::model::{RobotModel, Scenario, ScenarioConfig};
+use glissade::study::rigid_run::run_slide;
 
 fn slide_run(c: &mut Criterion) {
     let model = RobotModel::aliengo().expect("model");

@@ -6,11 +6,12 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glissade::cli::episode::EpisodeSpec;
-use glissade::cli::locomotion_run::{BagLog, ControllerParams, run_mode_logged, run_walk};
-use glissade::cli::run_record::Mode;
 use glissade::control::walk::WalkParams;
-use glissade::sim::{RobotModel, Scenario, ScenarioConfig};
+use glissade::model::Mode;
+use glissade::model::{RobotModel, Scenario, ScenarioConfig};
+use glissade::study::episode::EpisodeSpec;
+use glissade::study::rigid_run::{BagLog, run_rigid, run_walk};
+use glissade::study::run_config::ControllerParams;
 
 fn walk_run(c: &mut Criterion) {
     let model = RobotModel::aliengo().expect("model");
@@ -37,7 +38,7 @@ fn walk_run(c: &mut Criterion) {
     let params = ControllerParams::default();
     group.bench_function("20deg_0.2mps_2m_logged", |b| {
         b.iter(|| {
-            run_mode_logged(
+            run_rigid(
                 &model,
                 &scenario,
                 &params,

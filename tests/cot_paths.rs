@@ -4,13 +4,13 @@
 
 use std::path::PathBuf;
 
-use glissade::cli::locomotion_run::{run_slide, run_walk};
 use glissade::control::slide::SlideParams;
 use glissade::control::walk::WalkParams;
 use glissade::cot::TableError;
 use glissade::cot::run_cot::{cartesian_cot, joint_cot};
 use glissade::cot::signals::{Signals, read_frame, write_frame};
-use glissade::sim::{RobotModel, Scenario, ScenarioConfig};
+use glissade::model::{RobotModel, Scenario, ScenarioConfig};
+use glissade::study::rigid_run::{run_slide, run_walk};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("glissade-cot-test-{}", std::process::id()));
@@ -18,7 +18,7 @@ fn scratch(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-fn flat_slide() -> glissade::cli::episode::Episode {
+fn flat_slide() -> glissade::study::episode::Episode {
     let model = RobotModel::aliengo().expect("model");
     let s = Scenario::new(ScenarioConfig {
         mu_s: 0.4,

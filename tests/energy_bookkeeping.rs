@@ -11,7 +11,8 @@
 mod common;
 
 use common::{scenario, standing_joints};
-use glissade::sim::{JointTorques, RobotModel, StartState, World};
+use glissade::model::{JointTorques, RobotModel, StartState};
+use glissade::sim::World;
 
 /// Runs 1 s of joint-space oscillation in free fall; returns the largest |joint work| and
 /// the balance error (energy change minus joint work) after every step.

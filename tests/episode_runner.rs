@@ -2,11 +2,13 @@
 //! integral of the logged signals, a run that fails is labelled, a slope steeper than the
 //! dynamic friction angle slides with the legs held still, and the seed decides the run.
 
-use glissade::cli::episode::EpisodeSpec;
-use glissade::cli::locomotion_run::{ControllerParams, run_mode_with, run_slide};
-use glissade::cli::run_record::{Mode, RunStatus};
 use glissade::control::slide::SlideParams;
-use glissade::sim::{RobotModel, Scenario, ScenarioConfig};
+use glissade::model::Mode;
+use glissade::model::{RobotModel, Scenario, ScenarioConfig};
+use glissade::study::episode::EpisodeSpec;
+use glissade::study::rigid_run::{run_rigid, run_slide};
+use glissade::study::run_config::ControllerParams;
+use glissade::study::run_record::RunStatus;
 
 fn scenario(slope_deg: f64, mu_s: f64, seed: u64) -> Scenario {
     Scenario::new(ScenarioConfig {
@@ -57,9 +59,8 @@ fn record_energy_is_the_trapezoidal_integral_of_the_logged_power() {
     let mut energy = 0.0;
     for k in 1..rows.len() {
         let power = |j: usize| -> f64 {
-            (0..12)
-                .map(|i| (rows[j].tau[i] * rows[j].qdot[i]).abs())
-                .sum()
+            let tau = rows[j].tau.expect("a rigid run logs its motor torques");
+            (0..12).map(|i| (tau[i] * rows[j].qdot[i]).abs()).sum()
         };
         energy += 0.5 * (power(k) + power(k - 1)) * (rows[k].time - rows[k - 1].time);
     }
@@ -91,7 +92,7 @@ fn a_run_that_cannot_cover_the_distance_times_out_without_a_cot() {
         distance: 2.0,
         timeout: 5.0,
     };
-    let episode = run_mode_with(&model, &s, &params, &spec).expect("run");
+    let episode = run_rigid(&model, &s, &params, &spec, None).expect("run");
     assert_eq!(episode.record.status, RunStatus::Timeout);
     assert_eq!(episode.record.cot, None);
     assert!(

@@ -2,11 +2,11 @@
 //! angle of repose in the documented range, its energy only ever decays, and a robot lifted clear of a bed moves
 //! exactly as a free body (no spurious forces).
 
-use glissade::sim::composite::composite_body;
-use glissade::sim::granular::bed::{BedSpec, generate};
-use glissade::sim::granular::replay::{JointTrajectory, Replay, ReplaySettings};
-use glissade::sim::granular::{Container, GranularSystem};
-use glissade::sim::{NUM_JOINTS, RobotModel};
+use glissade::granular::bed::{BedSpec, generate};
+use glissade::granular::replay::{JointTrajectory, Replay, ReplaySettings};
+use glissade::granular::{Container, GranularSystem};
+use glissade::model::composite::composite_body;
+use glissade::model::{NUM_JOINTS, RobotModel};
 use nalgebra::Vector3;
 
 const LUNAR_G: f64 = 1.62;
@@ -123,6 +123,7 @@ fn a_collapsed_column_rests_at_the_angle_of_repose_of_gravel_and_its_energy_only
     );
 }
 
+/// Long on purpose: every property is checked on one costly replay.
 #[test]
 fn a_robot_lifted_clear_of_the_bed_moves_as_a_free_body() {
     let model = RobotModel::aliengo().expect("model");
@@ -154,13 +155,13 @@ fn a_robot_lifted_clear_of_the_bed_moves_as_a_free_body() {
     };
     let replay = Replay::new(&model, &bed, trajectory.q[0], &settings, 0.5).expect("replay");
     let g = replay.system().gravity;
-    let com = |s: &glissade::sim::granular::replay::ReplaySample| {
+    let com = |s: &glissade::granular::replay::ReplaySample| {
         s.base_position + s.base_orientation * composite_body(&model, &s.q).com
     };
     let outcome = replay.run(&trajectory, &settings, &mut |_| {});
     assert_eq!(
         outcome.end,
-        glissade::sim::granular::replay::ReplayEnd::Completed
+        glissade::granular::replay::ReplayEnd::Completed
     );
     assert_eq!(outcome.samples.len(), trajectory.time.len());
     for s in &outcome.samples {

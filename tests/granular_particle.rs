@@ -2,9 +2,7 @@
 //! impact on the steel floor, a sliding sphere that starts to roll, and a rolling sphere
 //! stopped by rolling resistance.
 
-use glissade::sim::granular::{
-    ContactLaw, Container, GranularSystem, Material, Particles, SurfacePair,
-};
+use glissade::granular::{ContactLaw, Container, GranularSystem, Material, Particles, SurfacePair};
 use nalgebra::Vector3;
 
 const RADIUS: f64 = 0.005;
@@ -78,7 +76,7 @@ fn drop_on_the_floor_lasts_as_hertz_says_and_rebounds_with_the_restitution() {
         restitution: 1.0,
         ..SurfacePair::GRAVEL_STEEL
     };
-    let e_star = glissade::sim::granular::material::PairModuli::of(&gravel(), &steel()).youngs;
+    let e_star = glissade::granular::material::PairModuli::of(&gravel(), &steel()).youngs;
     let mass = Particles::at_rest(&gravel(), vec![Vector3::zeros()], vec![RADIUS]).mass[0];
     for speed in [0.1, 0.5, 1.0] {
         let (duration, v_in, v_out) = impact(elastic, speed, 2e-6);

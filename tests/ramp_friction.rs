@@ -4,8 +4,9 @@
 mod common;
 
 use common::{folded_joints, run_holding, scenario};
+use glissade::model::{RobotModel, Scenario, StartState};
+use glissade::sim::World;
 use glissade::sim::sliding_box::SlidingBox;
-use glissade::sim::{RobotModel, Scenario, StartState, World};
 use nalgebra::Vector3;
 
 const MU_S: f64 = 0.5;

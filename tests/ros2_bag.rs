@@ -5,14 +5,15 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use glissade::cli::episode::EpisodeSpec;
-use glissade::cli::locomotion_run::{BagLog, ControllerParams, run_mode_logged};
-use glissade::cli::run_record::Mode;
-use glissade::cot::bag_signals::signals_from_bag;
 use glissade::cot::run_cot::joint_cot;
 use glissade::cot::signals::Signals;
+use glissade::model::Mode;
+use glissade::model::{RobotModel, Scenario, ScenarioConfig};
 use glissade::sim::bag::read_bag;
-use glissade::sim::{RobotModel, Scenario, ScenarioConfig};
+use glissade::study::bag_signals::signals_from_bag;
+use glissade::study::episode::EpisodeSpec;
+use glissade::study::rigid_run::{BagLog, run_rigid};
+use glissade::study::run_config::{ControllerParams, RunConfig};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("glissade-bag-test-{}", std::process::id()));
@@ -20,7 +21,7 @@ fn scratch(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-fn logged_walk(path: &Path, every: usize) -> glissade::cli::episode::Episode {
+fn logged_walk(path: &Path, every: usize) -> glissade::study::episode::Episode {
     let model = RobotModel::aliengo().expect("model");
     let s = Scenario::new(ScenarioConfig {
         slope_deg: 15.0,
@@ -29,10 +30,10 @@ fn logged_walk(path: &Path, every: usize) -> glissade::cli::episode::Episode {
     })
     .expect("valid");
     let spec = EpisodeSpec::with_distance(Mode::Walk, 0.3, 0.5);
-    run_mode_logged(
+    run_rigid(
         &model,
         &s,
-        &ControllerParams::default(),
+        &ControllerParams::at_speed(0.3),
         &spec,
         Some(BagLog { path, every }),
     )
@@ -44,7 +45,12 @@ fn the_bag_holds_what_the_controller_saw_and_gives_the_records_cot() {
     let path = scratch("walk.mcap");
     let episode = logged_walk(&path, 1);
     let bag = read_bag(&path).expect("bag reads");
-    assert_eq!(bag.metadata.get("mode").map(String::as_str), Some("walk"));
+    // The bag holds the whole run configuration, read back by one function.
+    let config = RunConfig::from_bag(&bag, &path).expect("run configuration");
+    assert_eq!(config.mode, Mode::Walk);
+    assert_eq!(config.speed_mps, 0.3);
+    assert_eq!(config.controllers.walk.speed_mps, 0.3);
+    assert_eq!(config.scenario.slope_deg, 15.0);
     // Every logged step of the window carries exactly the values of the run's own log.
     let first = bag
         .steps
@@ -58,7 +64,7 @@ fn the_bag_holds_what_the_controller_saw_and_gives_the_records_cot() {
         assert!((step.time - row.time).abs() < 1e-9);
         assert_eq!(step.q, row.q);
         assert_eq!(step.qdot, row.qdot);
-        assert_eq!(step.tau, row.tau);
+        assert_eq!(Some(step.tau), row.tau);
     }
     assert!(
         bag.steps
@@ -67,7 +73,7 @@ fn the_bag_holds_what_the_controller_saw_and_gives_the_records_cot() {
     );
     // The exported table (CSV) gives the record's CoT.
     let model = RobotModel::aliengo().expect("model");
-    let signals = signals_from_bag(&model, &bag).expect("signals");
+    let signals = signals_from_bag(&model, &bag, &config).expect("signals");
     let csv = scratch("walk.csv");
     signals.write(&csv).expect("csv");
     let cot = joint_cot(&Signals::read(&csv).expect("read"), None)

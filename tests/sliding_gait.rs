@@ -2,13 +2,14 @@
 //! belly at low and high torso friction, friction costs energy, and a lifted front foot
 //! follows the trajectory generator.
 
-use glissade::cli::locomotion_run::{
-    ControllerParams, controller_switch, nominal_start, run_slide,
-};
-use glissade::cli::run_record::{Mode, RunStatus};
 use glissade::control::Controller;
 use glissade::control::slide::SlideParams;
-use glissade::sim::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig, World};
+use glissade::model::Mode;
+use glissade::model::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig};
+use glissade::sim::World;
+use glissade::study::rigid_run::{prepare, run_slide};
+use glissade::study::run_config::ControllerParams;
+use glissade::study::run_record::RunStatus;
 
 fn flat(mu_s: f64) -> Scenario {
     Scenario::new(ScenarioConfig {
@@ -74,10 +75,8 @@ fn advances_on_its_belly_on_a_flat_ramp_and_higher_friction_costs_more() {
 fn a_lifted_front_foot_follows_the_generator() {
     let model = RobotModel::aliengo().expect("model");
     let scenario = flat(0.6);
-    let mut controller =
-        controller_switch(&model, &scenario, &ControllerParams::default(), Mode::Slide)
-            .expect("controllers");
-    let start = nominal_start(&model, &controller, &scenario);
+    let (mut controller, start) =
+        prepare(&model, &scenario, &ControllerParams::default(), Mode::Slide).expect("slider");
     let mut world = World::new(&model, &scenario, &start).expect("world");
     let mut largest_error: f64 = 0.0;
     let mut samples = 0;
@@ -104,7 +103,7 @@ fn a_lifted_front_foot_follows_the_generator() {
                 after.joints.q[k + 2],
             ];
             let tracked = model.leg(leg).foot_position(&q);
-            let reference = controller.slide().foot_references()[i].position;
+            let reference = controller.slide().expect("slider").foot_references()[i].position;
             // Skip the first 0.1 s after lift-off: the foot leaves the ground where friction
             // held it, up to 3 cm behind the moving reference, and catches up in that time.
             if air_time[i] < 0.1 {
@@ -120,5 +119,5 @@ fn a_lifted_front_foot_follows_the_generator() {
         largest_error < 0.01,
         "in-air tracking error {largest_error} m exceeds 1 cm"
     );
-    assert_eq!(controller.slide().unreachable_samples(), 0);
+    assert_eq!(controller.slide().expect("slider").unreachable_samples(), 0);
 }

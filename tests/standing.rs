@@ -4,7 +4,7 @@
 mod common;
 
 use common::{hold, run_holding, scenario, standing_joints, standing_world};
-use glissade::sim::{Observation, RobotModel};
+use glissade::model::{Observation, RobotModel};
 use nalgebra::Vector3;
 
 fn height_above_ramp(w: &glissade::sim::World) -> f64 {
@@ -89,11 +89,11 @@ fn applied_torques_are_clamped_to_the_effort_limits() {
     let model = RobotModel::aliengo().expect("model");
     let s = scenario(|_| {});
     let mut w = standing_world(&model, &s);
-    w.apply(&glissade::sim::JointTorques([1e4; 12]));
+    w.apply(&glissade::model::JointTorques([1e4; 12]));
     w.step();
     let tau = w.observe().joints.tau;
     assert_eq!(&tau, model.effort_limits());
-    w.apply(&glissade::sim::JointTorques([f64::NAN; 12]));
+    w.apply(&glissade::model::JointTorques([f64::NAN; 12]));
     w.step();
     assert!(w.observe().joints.tau.iter().all(|&t| t == 0.0));
 }
@@ -106,7 +106,7 @@ fn composite_body_of_the_model_matches_the_rapier_robot() {
     let s = scenario(|c| c.slope_deg = 20.0);
     let w = standing_world(&model, &s);
     let o = w.observe();
-    let body = glissade::sim::composite::composite_body(&model, &o.joints.q);
+    let body = glissade::model::composite::composite_body(&model, &o.joints.q);
     assert!(
         (w.robot_mass() - body.mass).abs() < 1e-4 * body.mass,
         "{} vs {}",

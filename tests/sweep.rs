@@ -4,12 +4,13 @@
 
 use std::path::{Path, PathBuf};
 
-use glissade::cli::analysis::{analyse, write_tables};
-use glissade::cli::figures::{FIGURES, draw_figures};
-use glissade::cli::summary::write_summary;
-use glissade::cli::sweep::{SweepOptions, load_runs, plan, run_sweep};
-use glissade::cli::sweep_config::SweepConfig;
 use glissade::cot::signals::{float_column, read_frame};
+use glissade::study::analysis::{analyse, write_tables};
+use glissade::study::figures::{FIGURES, draw_figures};
+use glissade::study::summary::write_summary;
+use glissade::study::sweep::config::SweepConfig;
+use glissade::study::sweep::plan::plan;
+use glissade::study::sweep::{Silent, SweepOptions, load_runs, run_sweep};
 
 fn out_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("glissade-sweep-{}-{name}", std::process::id()));
@@ -24,9 +25,8 @@ fn sweep(out: &Path, jobs: usize, resume: bool, stop_after: Option<usize>) {
         resume,
         stop_after,
         keep_logs: false,
-        progress: false,
     };
-    run_sweep(&SweepConfig::quick(), &options).expect("sweep");
+    run_sweep(&SweepConfig::quick(), &options, &Silent).expect("sweep");
     let config = SweepConfig::quick();
     let runs = load_runs(&config, out).expect("runs");
     let analysis = analyse(&config, &runs);
@@ -35,6 +35,89 @@ fn sweep(out: &Path, jobs: usize, resume: bool, stop_after: Option<usize>) {
     write_summary(out, &config, &analysis).expect("summary");
 }
 
+/// crossings.csv agrees with conditions.csv: for every compared pair, Delta CoT from the
+/// conditions' means at the shared slopes, its sign changes interpolated linearly, are
+/// exactly the reported transition angles, and a pair without a sign change says so.
+///
+/// Long on purpose: one comparison of two tables, pair by pair.
+fn assert_crossings_follow_the_conditions(dir: &Path, config: &SweepConfig) {
+    let conditions = read_frame(&dir.join("conditions.csv")).expect("conditions.csv");
+    let crossings = read_frame(&dir.join("crossings.csv")).expect("crossings.csv");
+    let text = |frame: &polars::prelude::DataFrame, name: &str| -> Vec<String> {
+        frame
+            .column(name)
+            .expect("column")
+            .str()
+            .expect("text")
+            .into_iter()
+            .map(|v| v.unwrap_or("").to_string())
+            .collect()
+    };
+    let mode = text(&conditions, "mode");
+    let slope = float_column(&conditions, "slope_deg").expect("slope");
+    let speed = float_column(&conditions, "speed_mps").expect("speed");
+    let mu = float_column(&conditions, "mu_s").expect("mu");
+    let mean = float_column(&conditions, "cot_mean").expect("mean");
+    let mean_of = |m: &str, s: f64, pick: &dyn Fn(usize) -> bool| -> Option<f64> {
+        (0..mode.len())
+            .find(|&i| mode[i] == m && slope[i] == s && pick(i))
+            .map(|i| mean[i])
+    };
+    let verdict = text(&crossings, "verdict");
+    let pair_speed = float_column(&crossings, "speed_mps").expect("speed");
+    let pair_mu = float_column(&crossings, "mu_s").expect("mu");
+    let alpha = crossings
+        .column("alpha_star_deg")
+        .expect("alpha*")
+        .f64()
+        .expect("f64")
+        .clone();
+    let mut slopes = config.walk.slopes_deg.clone();
+    slopes.sort_by(f64::total_cmp);
+    for &v in &config.comparison.speeds_mps {
+        for &m in &config.comparison.mu_s {
+            let shared: Vec<(f64, f64)> = slopes
+                .iter()
+                .filter_map(|&s| {
+                    let slide = mean_of("slide", s, &|i| mu[i] == m)?;
+                    let walk = mean_of("walk", s, &|i| speed[i] == v)?;
+                    Some((s, slide - walk))
+                })
+                .collect();
+            let expected: Vec<f64> = shared
+                .windows(2)
+                .filter(|w| w[0].1 * w[1].1 < 0.0)
+                .map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1))
+                .collect();
+            let rows: Vec<usize> = (0..crossings.height())
+                .filter(|&r| pair_speed[r] == v && pair_mu[r] == m)
+                .collect();
+            let reported: Vec<f64> = rows.iter().filter_map(|&r| alpha.get(r)).collect();
+            assert_eq!(
+                reported.len(),
+                expected.len(),
+                "pair v {v} mu {m}: reported {reported:?}, conditions give {expected:?}"
+            );
+            for (got, want) in reported.iter().zip(&expected) {
+                assert!(
+                    (got - want).abs() < 1e-9,
+                    "pair v {v} mu {m}: {got} vs {want}"
+                );
+            }
+            if expected.is_empty() {
+                let always = if shared.iter().all(|p| p.1 < 0.0) {
+                    "sliding always cheaper"
+                } else {
+                    "walking always cheaper"
+                };
+                assert_eq!(rows.len(), 1, "one verdict row for pair v {v} mu {m}");
+                assert_eq!(verdict[rows[0]], always, "pair v {v} mu {m}");
+            }
+        }
+    }
+}
+
+/// Long on purpose: the sweeps are costly, so each output is checked on the same ones.
 #[test]
 fn quick_sweep_writes_every_output_and_is_reproducible() {
     let config = SweepConfig::quick();
@@ -57,12 +140,6 @@ fn quick_sweep_writes_every_output_and_is_reproducible() {
         2 + 4,
         "2 walking and 4 sliding conditions"
     );
-    let crossings = read_frame(&two.join("crossings.csv")).expect("crossings.csv");
-    assert_eq!(
-        crossings.height(),
-        2,
-        "one row per pair without several crossings"
-    );
     for f in FIGURES {
         let png = std::fs::read(two.join(format!("{f}.png"))).expect("png");
         assert!(
@@ -82,46 +159,7 @@ fn quick_sweep_writes_every_output_and_is_reproducible() {
             && summary.contains("[walk]")
     );
 
-    // crossings.csv agrees with conditions.csv: interpolating the conditions' means between
-    // the slopes around each reported alpha* gives that alpha*.
-    let mode: Vec<String> = conditions
-        .column("mode")
-        .expect("mode")
-        .str()
-        .expect("text")
-        .into_no_null_iter()
-        .map(String::from)
-        .collect();
-    let slope = float_column(&conditions, "slope_deg").expect("slope");
-    let speed = float_column(&conditions, "speed_mps").expect("speed");
-    let mu = float_column(&conditions, "mu_s").expect("mu");
-    let mean = float_column(&conditions, "cot_mean").expect("mean");
-    let find = |m: &str, s: f64, pick: &dyn Fn(usize) -> bool| -> f64 {
-        (0..mode.len())
-            .find(|&i| mode[i] == m && slope[i] == s && pick(i))
-            .map(|i| mean[i])
-            .expect("condition")
-    };
-    let alpha = float_column(&crossings, "alpha_star_deg").expect("alpha*");
-    let pair_speed = float_column(&crossings, "speed_mps").expect("speed");
-    let pair_mu = float_column(&crossings, "mu_s").expect("mu");
-    for row in 0..crossings.height() {
-        let delta = |s: f64| {
-            find("slide", s, &|i| mu[i] == pair_mu[row])
-                - find("walk", s, &|i| speed[i] == pair_speed[row])
-        };
-        let (a, b) = (delta(0.0), delta(30.0));
-        assert!(
-            a * b < 0.0,
-            "row {row}: a reported crossing needs a sign change"
-        );
-        let expected = 30.0 * a / (a - b);
-        assert!(
-            (alpha[row] - expected).abs() < 1e-9,
-            "row {row}: {} vs {expected}",
-            alpha[row]
-        );
-    }
+    assert_crossings_follow_the_conditions(&two, &config);
 
     // One worker gives the same table.
     let one = out_dir("one");
@@ -148,9 +186,8 @@ fn quick_sweep_writes_every_output_and_is_reproducible() {
         resume: false,
         stop_after: None,
         keep_logs: false,
-        progress: false,
     };
-    let err = run_sweep(&config, &options).expect_err("existing runs");
+    let err = run_sweep(&config, &options, &Silent).expect_err("existing runs");
     assert!(err.to_string().contains("--resume"), "{err}");
     for dir in [two, one, staged] {
         let _ = std::fs::remove_dir_all(dir);

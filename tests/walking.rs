@@ -2,16 +2,17 @@
 //! 0.3 m/s on 0, 20 and 35 degree lunar ramps (foot friction 1.0) without falling, at the
 //! commanded speed, straight, with the trunk parallel to the ramp.
 
-use glissade::cli::episode::EpisodeSpec;
-use glissade::cli::locomotion_run::{
-    ControllerParams, controller_switch, nominal_start, run_mode_with,
-};
-use glissade::cli::run_record::{Mode, RunStatus};
 use glissade::control::Controller;
 use glissade::control::slide::SlideController;
-use glissade::control::switch::LocomotionMode;
+use glissade::control::switch::{ControllerSwitch, LocomotionMode};
 use glissade::control::walk::{WalkController, WalkParams};
-use glissade::sim::{RobotModel, Scenario, ScenarioConfig, World};
+use glissade::model::Mode;
+use glissade::model::{RobotModel, Scenario, ScenarioConfig};
+use glissade::sim::World;
+use glissade::study::episode::EpisodeSpec;
+use glissade::study::rigid_run::{prepare, run_rigid};
+use glissade::study::run_config::ControllerParams;
+use glissade::study::run_record::RunStatus;
 
 fn ramp(slope_deg: f64) -> Scenario {
     // 12 m of ramp: 20 s at 0.3 m/s after the stand-up needs about 7 m.
@@ -40,7 +41,7 @@ fn walk_for_twenty_seconds(slope_deg: f64, speed: f64) {
         distance: f64::INFINITY,
         timeout: 20.0,
     };
-    let episode = run_mode_with(&model, &ramp(slope_deg), &params, &spec).expect("run");
+    let episode = run_rigid(&model, &ramp(slope_deg), &params, &spec, None).expect("run");
     let r = &episode.record;
     let label = format!("{slope_deg} deg, {speed} m/s");
     assert_eq!(r.status, RunStatus::Timeout, "{label}: {r:?}");
@@ -102,15 +103,23 @@ fn the_switch_routes_exactly_the_selected_controllers_torques() {
     let model = RobotModel::aliengo().expect("model");
     let scenario = ramp(10.0);
     let params = ControllerParams::default();
-    let mut switch = controller_switch(&model, &scenario, &params, Mode::Walk).expect("switch");
-    let start = nominal_start(&model, &switch, &scenario);
+    let (mut walker_only, start) = prepare(&model, &scenario, &params, Mode::Walk).expect("walker");
+    // A run builds only its own controller: there is no slider to switch to.
+    assert!(walker_only.select(LocomotionMode::Slide).is_err());
+    assert_eq!(walker_only.active(), LocomotionMode::Walk);
     let world = World::new(&model, &scenario, &start).expect("world");
     let obs = world.observe();
-    let mut walk =
-        WalkController::new(&model, params.walk.clone(), scenario.slope_rad()).expect("walk");
-    let mut slide = SlideController::new(&model, params.slide.clone()).expect("slide");
+    let build_walk =
+        || WalkController::new(&model, params.walk.clone(), scenario.slope_rad()).expect("walk");
+    let build_slide = || SlideController::new(&model, params.slide.clone()).expect("slide");
+    let mut switch = ControllerSwitch::new(build_walk(), build_slide(), LocomotionMode::Walk);
+    let mut walk = build_walk();
+    assert_eq!(walker_only.update(&obs), walk.update(&obs));
+    let (mut walk, mut slide) = (build_walk(), build_slide());
     assert_eq!(switch.update(&obs), walk.update(&obs));
-    switch.select(LocomotionMode::Slide);
+    switch
+        .select(LocomotionMode::Slide)
+        .expect("the switch holds a slider");
     assert_eq!(switch.active(), LocomotionMode::Slide);
     assert_eq!(switch.update(&obs), slide.update(&obs));
     assert_ne!(

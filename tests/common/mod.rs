@@ -2,10 +2,11 @@
 
 #![allow(dead_code)]
 
-use glissade::sim::{
+use glissade::model::{
     JointTorques, Leg, LegJoint, NUM_JOINTS, Observation, RobotModel, Scenario, ScenarioConfig,
-    StartState, World,
+    StartState,
 };
+use glissade::sim::World;
 
 /// Standing joint angles (foot under the hip, knee behind): the Aliengo home pose.
 pub fn standing_joints() -> [f64; NUM_JOINTS] {

@@ -1,13 +1,7 @@
-//! The `glissade` command line and the episode runner that every command uses.
-//! Physics lives in `glissade-sim`, control in `glissade-control`, energy in `glissade-cot`.
+//! The `glissade` command line: a thin clap layer that parses ([`args`]), calls the study
+//! pipeline ([`commands`]) and prints ([`print`], [`progress`]).
 
-pub mod analysis;
+pub mod args;
 pub mod commands;
-pub mod episode;
-pub mod figures;
-pub mod granular_run;
-pub mod locomotion_run;
-pub mod run_record;
-pub mod summary;
-pub mod sweep;
-pub mod sweep_config;
+pub mod print;
+pub mod progress;

@@ -11,11 +11,11 @@ pub mod slide;
 pub mod switch;
 pub mod walk;
 
-pub use glissade_sim::{JointTorques, Observation};
+pub use glissade_model::{JointTorques, Observation};
 
 /// Observation in, joint torques out, once per control tick.
 pub trait Controller {
-    /// Torques for the next tick, canonical joint order (see `glissade_sim::leg`).
+    /// Torques for the next tick, canonical joint order (see `glissade_model::leg`).
     fn update(&mut self, observation: &Observation) -> JointTorques;
 
     /// True once the controller's own settle phase is over: the measured window (energy,

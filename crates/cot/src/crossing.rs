@@ -107,6 +107,8 @@ fn common(walk: &SlopeSeries, slide: &SlopeSeries) -> Vec<(f64, usize, usize)> {
 }
 
 /// Transition angles of one (speed, mu_s) pair with a bootstrap of `replicates` (seeded).
+///
+/// Long on purpose: the point estimate and its bootstrap share the slope series and read as one procedure.
 pub fn transition_angles(
     walk: &SlopeSeries,
     slide: &SlopeSeries,

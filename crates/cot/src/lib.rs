@@ -8,7 +8,6 @@
 //!   averaged);
 //! - [`crossing`]: Delta CoT, its sign changes and their bootstrap uncertainty.
 
-pub mod bag_signals;
 pub mod crossing;
 pub mod energy;
 pub mod run_cot;

@@ -4,8 +4,8 @@
 //! Integration rule: trapezoidal over the rows inside the window, E = sum over intervals of
 //! (P_k + P_{k+1}) / 2 (t_{k+1} - t_k) with P = sum_i |tau_i qdot_i|.
 
-use glissade_sim::leg_dynamics::{leg_coriolis_torque, leg_gravity_torque, leg_mass_matrix};
-use glissade_sim::{Leg, NUM_JOINTS, RobotModel};
+use glissade_model::leg_dynamics::{leg_coriolis_torque, leg_gravity_torque, leg_mass_matrix};
+use glissade_model::{Leg, NUM_JOINTS, RobotModel};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -87,7 +87,11 @@ fn energy_error(e: crate::energy::EnergyError) -> TableError {
 pub fn joint_cot(signals: &Signals, window: Option<(f64, f64)>) -> Result<RunCot, TableError> {
     let rows = window_rows(signals, window)?;
     let time: Vec<f64> = rows.iter().map(|r| r.time).collect();
-    let tau: Vec<[f64; NUM_JOINTS]> = rows.iter().map(|r| r.tau).collect();
+    let tau: Vec<[f64; NUM_JOINTS]> = rows
+        .iter()
+        .map(|r| r.tau)
+        .collect::<Option<_>>()
+        .ok_or(TableError::NoMotorTorque)?;
     let qdot: Vec<[f64; NUM_JOINTS]> = rows.iter().map(|r| r.qdot).collect();
     let energy = joint_energy(&time, &tau, &qdot).map_err(energy_error)?;
     Ok(result(signals, rows, energy))
@@ -188,7 +192,7 @@ mod tests {
                 time: k as f64 * 1e-3,
                 q,
                 qdot,
-                tau,
+                tau: Some(tau),
                 gravity_base: gravity,
                 ..SignalRow::default()
             };
@@ -227,7 +231,7 @@ mod tests {
         let rows: Vec<SignalRow> = (0..11)
             .map(|k| SignalRow {
                 time: k as f64 * 0.1,
-                tau: [1.0; NUM_JOINTS],
+                tau: Some([1.0; NUM_JOINTS]),
                 qdot: [1.0; NUM_JOINTS],
                 base_displacement: Vector3::new(0.05 * k as f64, 0.0, 0.0),
                 ..SignalRow::default()

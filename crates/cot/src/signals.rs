@@ -2,7 +2,8 @@
 //! writes and the CoT stage reads.
 //!
 //! Columns (units in the names): `time_s`; per joint (`LF_HAA` ... `RH_KFE`) `q_<j>_rad`,
-//! `qdot_<j>_radps`, `tau_<j>_Nm` (applied torque); per foot (`LF` ... `RH`) the ground force
+//! `qdot_<j>_radps`, `tau_<j>_Nm` (the torque the motor delivered, after the effort clamp;
+//! empty (null) in a granular replay's table, whose joints are prescribed and have no motor); per foot (`LF` ... `RH`) the ground force
 //! on the foot `force_<leg>_{x,y,z}_N` and the foot velocity relative to the trunk
 //! `footvel_<leg>_{x,y,z}_mps`, both in the trunk frame; gravity in the trunk frame
 //! `gravity_base_{x,y,z}_mps2`; the trunk displacement from the start in the ramp frame
@@ -11,8 +12,8 @@
 
 use std::path::Path;
 
-use glissade_sim::leg::joint_names;
-use glissade_sim::{Leg, NUM_JOINTS};
+use glissade_model::leg::joint_names;
+use glissade_model::{Leg, NUM_JOINTS};
 use nalgebra::Vector3;
 use polars::prelude::*;
 
@@ -27,8 +28,9 @@ pub struct SignalRow {
     pub q: [f64; NUM_JOINTS],
     /// Joint velocities, rad/s.
     pub qdot: [f64; NUM_JOINTS],
-    /// Applied joint torques, N m.
-    pub tau: [f64; NUM_JOINTS],
+    /// Torques the motors delivered, N m; `None` where the joints had no motor (a granular
+    /// replay prescribes them: its torques exist only as the Cartesian reconstruction).
+    pub tau: Option<[f64; NUM_JOINTS]>,
     /// Ground force on each foot, trunk frame, N.
     pub foot_force: [Vector3<f64>; 4],
     /// Foot velocity relative to the trunk, trunk frame, m/s.
@@ -83,11 +85,14 @@ pub fn column_names() -> Vec<String> {
     names
 }
 
-fn row_values(row: &SignalRow, mass: f64, gravity: f64) -> Vec<f64> {
+/// Index of the first torque column in [`column_names`].
+const TAU_COLUMN: usize = 1 + 2 * NUM_JOINTS;
+
+fn row_values(row: &SignalRow, mass: f64, gravity: f64) -> Vec<Option<f64>> {
     let mut v = vec![row.time];
     v.extend(row.q);
     v.extend(row.qdot);
-    v.extend(row.tau);
+    v.extend(row.tau.unwrap_or([0.0; NUM_JOINTS]));
     for f in &row.foot_force {
         v.extend(f.iter());
     }
@@ -97,14 +102,18 @@ fn row_values(row: &SignalRow, mass: f64, gravity: f64) -> Vec<f64> {
     v.extend(row.gravity_base.iter());
     v.extend(row.base_displacement.iter());
     v.extend([mass, gravity]);
-    v
+    let torque = TAU_COLUMN..TAU_COLUMN + NUM_JOINTS;
+    v.into_iter()
+        .enumerate()
+        .map(|(c, x)| (row.tau.is_some() || !torque.contains(&c)).then_some(x))
+        .collect()
 }
 
 impl Signals {
     /// The table as a polars DataFrame.
     pub fn to_frame(&self) -> Result<DataFrame, TableError> {
         let names = column_names();
-        let values: Vec<Vec<f64>> = self
+        let values: Vec<Vec<Option<f64>>> = self
             .rows
             .iter()
             .map(|r| row_values(r, self.mass, self.gravity))
@@ -115,7 +124,10 @@ impl Signals {
             .map(|(c, name)| {
                 Column::new(
                     name.as_str().into(),
-                    values.iter().map(|row| row[c]).collect::<Vec<f64>>(),
+                    values
+                        .iter()
+                        .map(|row| row[c])
+                        .collect::<Vec<Option<f64>>>(),
                 )
             })
             .collect();
@@ -126,15 +138,23 @@ impl Signals {
     }
 
     /// Reads and validates a DataFrame: every column present, Float64, finite, time strictly
-    /// increasing.
+    /// increasing. The torque columns are either all null (a table without motor torques)
+    /// or all finite.
     pub fn from_frame(frame: &DataFrame) -> Result<Self, TableError> {
         if frame.height() == 0 {
             return Err(TableError::Empty { rows: 0 });
         }
         let names = column_names();
+        let torque_names = &names[TAU_COLUMN..TAU_COLUMN + NUM_JOINTS];
+        let has_torque = !torque_names.iter().all(|name| column_is_null(frame, name));
         let mut columns: Vec<Vec<f64>> = Vec::with_capacity(names.len());
-        for name in &names {
-            columns.push(float_column(frame, name)?);
+        for (c, name) in names.iter().enumerate() {
+            let is_torque = (TAU_COLUMN..TAU_COLUMN + NUM_JOINTS).contains(&c);
+            if is_torque && !has_torque {
+                columns.push(vec![0.0; frame.height()]);
+            } else {
+                columns.push(float_column(frame, name)?);
+            }
         }
         let time = &columns[0];
         for row in 1..time.len() {
@@ -155,7 +175,7 @@ impl Signals {
                     time: get(0),
                     q: j(1),
                     qdot: j(1 + NUM_JOINTS),
-                    tau: j(1 + 2 * NUM_JOINTS),
+                    tau: has_torque.then(|| j(TAU_COLUMN)),
                     foot_force: std::array::from_fn(|i| v(force0 + 3 * i)),
                     foot_velocity: std::array::from_fn(|i| v(vel0 + 3 * i)),
                     gravity_base: v(grav0),
@@ -181,6 +201,14 @@ impl Signals {
     pub fn read(path: &Path) -> Result<Self, TableError> {
         Self::from_frame(&read_frame(path)?)
     }
+}
+
+/// Whether `name` is present and holds only nulls (CSV reads such a column as text or
+/// null-typed; Parquet keeps it Float64 with every value missing).
+fn column_is_null(frame: &DataFrame, name: &str) -> bool {
+    frame
+        .column(name)
+        .is_ok_and(|c| !c.is_empty() && c.null_count() == c.len())
 }
 
 /// A column as f64 values; integer columns (a CSV with whole numbers) are widened.

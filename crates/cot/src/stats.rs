@@ -2,18 +2,18 @@
 //! confidence interval (Student t) of the CoT over the runs that succeeded; failed runs are
 //! counted, never averaged.
 
+use glissade_model::Mode;
 use polars::prelude::*;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
-use crate::signals::float_column;
 use crate::table_error::TableError;
 
 /// One run as the statistics see it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunOutcome {
-    /// `walk` or `slide`.
-    pub mode: String,
+    /// Mode.
+    pub mode: Mode,
     /// Ramp inclination, degrees.
     pub slope_deg: f64,
     /// Commanded speed, m/s.
@@ -28,7 +28,7 @@ pub struct RunOutcome {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ConditionStats {
     /// Mode.
-    pub mode: String,
+    pub mode: Mode,
     /// Slope, degrees.
     pub slope_deg: f64,
     /// Speed, m/s.
@@ -52,78 +52,6 @@ pub struct ConditionStats {
     pub samples: Vec<f64>,
 }
 
-/// Reads the run outcomes from a runs table (columns `mode`, `slope_deg`, `speed_mps`,
-/// `mu_s`, `status`, `cot`; `cot` may be null for failed runs).
-pub fn outcomes_from_frame(frame: &DataFrame) -> Result<Vec<RunOutcome>, TableError> {
-    if frame.height() == 0 {
-        return Err(TableError::Empty { rows: 0 });
-    }
-    let text = |name: &str| -> Result<Vec<String>, TableError> {
-        let column = frame.column(name).map_err(|_| TableError::MissingColumn {
-            column: name.into(),
-        })?;
-        let strings = column.str().map_err(|_| TableError::WrongType {
-            column: name.into(),
-            found: column.dtype().to_string(),
-            expected: "text",
-        })?;
-        strings
-            .into_iter()
-            .enumerate()
-            .map(|(row, v)| {
-                v.map(str::to_string).ok_or(TableError::NotFinite {
-                    column: name.into(),
-                    row,
-                })
-            })
-            .collect()
-    };
-    let modes = text("mode")?;
-    let statuses = text("status")?;
-    let slope = float_column(frame, "slope_deg")?;
-    let speed = float_column(frame, "speed_mps")?;
-    let mu_s = float_column(frame, "mu_s")?;
-    let cot_column = frame.column("cot").map_err(|_| TableError::MissingColumn {
-        column: "cot".into(),
-    })?;
-    let cot_series = cot_column
-        .as_materialized_series()
-        .cast(&DataType::Float64)
-        .map_err(|_| TableError::WrongType {
-            column: "cot".into(),
-            found: cot_column.dtype().to_string(),
-            expected: "f64",
-        })?;
-    let cot = cot_series.f64().map_err(|_| TableError::WrongType {
-        column: "cot".into(),
-        found: cot_column.dtype().to_string(),
-        expected: "f64",
-    })?;
-    (0..frame.height())
-        .map(|row| {
-            let ok = statuses[row] == "ok";
-            let value = cot.get(row);
-            let cot = match (ok, value) {
-                (true, Some(c)) if c.is_finite() => Some(c),
-                (true, _) => {
-                    return Err(TableError::NotFinite {
-                        column: "cot".into(),
-                        row,
-                    });
-                }
-                (false, _) => None,
-            };
-            Ok(RunOutcome {
-                mode: modes[row].clone(),
-                slope_deg: slope[row],
-                speed_mps: speed[row],
-                mu_s: mu_s[row],
-                cot,
-            })
-        })
-        .collect()
-}
-
 /// Groups the runs by condition (in order of first appearance) and summarises each.
 pub fn condition_stats(runs: &[RunOutcome]) -> Vec<ConditionStats> {
     let mut out: Vec<ConditionStats> = Vec::new();
@@ -138,7 +66,7 @@ pub fn condition_stats(runs: &[RunOutcome]) -> Vec<ConditionStats> {
             Some(e) => e,
             None => {
                 out.push(ConditionStats {
-                    mode: run.mode.clone(),
+                    mode: run.mode,
                     slope_deg: run.slope_deg,
                     speed_mps: run.speed_mps,
                     mu_s: run.mu_s,
@@ -150,7 +78,8 @@ pub fn condition_stats(runs: &[RunOutcome]) -> Vec<ConditionStats> {
                     cot_ci95_high: None,
                     samples: Vec::new(),
                 });
-                out.last_mut().expect("just pushed")
+                let last = out.len() - 1;
+                &mut out[last]
             }
         };
         match run.cot {
@@ -195,7 +124,7 @@ pub fn stats_frame(stats: &[ConditionStats]) -> Result<DataFrame, TableError> {
     DataFrame::new(vec![
         Column::new(
             "mode".into(),
-            stats.iter().map(|c| c.mode.clone()).collect::<Vec<_>>(),
+            stats.iter().map(|c| c.mode.label()).collect::<Vec<_>>(),
         ),
         Column::new(
             "slope_deg".into(),
@@ -232,9 +161,9 @@ pub fn stats_frame(stats: &[ConditionStats]) -> Result<DataFrame, TableError> {
 mod tests {
     use super::*;
 
-    fn run(mode: &str, slope: f64, cot: Option<f64>) -> RunOutcome {
+    fn run(mode: Mode, slope: f64, cot: Option<f64>) -> RunOutcome {
         RunOutcome {
-            mode: mode.into(),
+            mode,
             slope_deg: slope,
             speed_mps: 0.2,
             mu_s: 0.6,
@@ -245,10 +174,10 @@ mod tests {
     #[test]
     fn failed_runs_are_counted_not_averaged() {
         let runs = vec![
-            run("walk", 0.0, Some(1.0)),
-            run("walk", 0.0, None),
-            run("walk", 0.0, Some(3.0)),
-            run("slide", 0.0, Some(2.0)),
+            run(Mode::Walk, 0.0, Some(1.0)),
+            run(Mode::Walk, 0.0, None),
+            run(Mode::Walk, 0.0, Some(3.0)),
+            run(Mode::Slide, 0.0, Some(2.0)),
         ];
         let stats = condition_stats(&runs);
         assert_eq!(stats.len(), 2);
@@ -259,15 +188,5 @@ mod tests {
         // t(0.975, 1 dof) = 12.706: half width 12.706 * sqrt(2) / sqrt(2).
         assert!((walk.cot_ci95_high.expect("ci") - 2.0 - 12.7062).abs() < 1e-3);
         assert_eq!(stats[1].cot_std, None, "one sample has no spread");
-    }
-
-    #[test]
-    fn run_table_columns_are_checked() {
-        let frame = df!("mode" => ["walk"], "slope_deg" => [0.0], "speed_mps" => [0.2], "status" => ["ok"], "cot" => [1.0]).expect("frame");
-        let err = outcomes_from_frame(&frame).expect_err("mu_s missing");
-        assert!(err.to_string().contains("mu_s"), "{err}");
-        let bad = df!("mode" => ["walk"], "slope_deg" => [0.0], "speed_mps" => [0.2], "mu_s" => [0.6], "status" => ["ok"], "cot" => [f64::NAN]).expect("frame");
-        let err = outcomes_from_frame(&bad).expect_err("an ok run needs a CoT");
-        assert!(matches!(err, TableError::NotFinite { row: 0, .. }), "{err}");
     }
 }

@@ -52,6 +52,12 @@ pub enum TableError {
         /// Last time stamp.
         last: f64,
     },
+    /// The joint path needs the motor torques, and the table has none (the `tau_*` columns
+    /// of a granular replay's table are empty: its joints are prescribed).
+    #[error(
+        "the table has no motor torques (its `tau_*` columns are empty, as in a granular replay's table); use the Cartesian path (`--cartesian`)"
+    )]
+    NoMotorTorque,
     /// Reading or writing failed.
     #[error("{path}: {message}")]
     Io {

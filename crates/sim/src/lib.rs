@@ -1,38 +1,21 @@
-//! glissade's simulator: the Aliengo robot model, its leg kinematics and the rapier3d ramp
-//! world in which every run happens.
+//! glissade's simulator: the rapier3d world in which every rigid-ramp run happens, and the
+//! ROS 2 bag that records it.
 //!
-//! - [`RobotModel`]: the URDF read once and validated (immutable, shared by all runs);
-//! - [`kinematics`]: engine-free foot position, Jacobian and closed-form inverse kinematics;
-//! - [`Scenario`]: the validated physical conditions of a run;
-//! - [`World`]: one run's rapier world; `observe` -> controller -> `apply` -> `step`.
+//! - [`World`]: one run's rapier world; `observe` -> controller -> `apply` -> `step`;
+//! - [`friction`]: the static/dynamic torso friction hook;
+//! - [`sliding_box`]: a rigid box on the same ramp, the analytic reference of that hook;
+//! - [`bag`]: the run log as an MCAP file that ROS 2 tools open (writer and reader).
 //!
+//! The robot, its kinematics and the scenario come from the engine-free `glissade-model`.
 //! Nothing in this crate knows about a controller.
 
 pub mod bag;
-pub mod composite;
 mod contact_forces;
 mod convert;
 pub mod friction;
-pub mod granular;
 mod ground;
-pub mod kinematics;
-pub mod leg;
-pub mod leg_dynamics;
-mod model_error;
-pub mod observation;
-pub mod ramp;
-pub mod robot_model;
-pub mod scenario;
+mod robot_assembly;
 pub mod sliding_box;
-pub mod start_state;
 pub mod world;
 
-pub use kinematics::{LegGeometry, Unreachable};
-pub use leg::{Leg, LegJoint, NUM_JOINTS, joint_name};
-pub use model_error::ModelError;
-pub use observation::{BaseState, Contact, Imu, JointState, JointTorques, Observation};
-pub use ramp::Ramp;
-pub use robot_model::RobotModel;
-pub use scenario::{Scenario, ScenarioConfig, ScenarioError};
-pub use start_state::StartState;
 pub use world::{World, WorldError};

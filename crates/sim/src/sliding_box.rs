@@ -7,9 +7,9 @@ use rapier3d::prelude::*;
 
 use crate::convert::{pose, to_na, to_rapier};
 use crate::friction::GroundFriction;
-use crate::ground::insert_ramp;
-use crate::ramp::Ramp;
-use crate::scenario::Scenario;
+use crate::ground::RampPhysics;
+use glissade_model::ramp::Ramp;
+use glissade_model::scenario::Scenario;
 
 /// A box of given mass and half-extents resting on the ramp surface.
 pub struct SlidingBox {
@@ -25,12 +25,9 @@ impl SlidingBox {
     /// ramp of `scenario`, moving downhill at `speed` (m/s). The box counts as torso for the
     /// friction model (mu_s / mu_d).
     pub fn new(scenario: &Scenario, mass: f64, half_extents: Vector3<f64>, speed: f64) -> Self {
-        let ramp = Ramp::new(scenario.slope_rad(), scenario.config().ramp_length_m);
-        let mut physics = PhysicsWorld::new();
-        physics.gravity = to_rapier(&Vector3::new(0.0, 0.0, -scenario.gravity()));
-        physics.integration_parameters.dt = scenario.time_step() as Real;
-        physics.integration_parameters.num_solver_iterations = scenario.config().substeps;
-        let ground = insert_ramp(&mut physics, &ramp);
+        let mut empty = RampPhysics::new(scenario);
+        let ramp = empty.ramp;
+        let physics = &mut empty.physics;
         let start = ramp.to_world(&Vector3::new(0.0, 0.0, half_extents.z));
         let body = physics.bodies.insert(
             RigidBodyBuilder::dynamic()
@@ -50,16 +47,9 @@ impl SlidingBox {
         let collider = physics
             .colliders
             .insert_with_parent(collider, body, &mut physics.bodies);
-        let friction = GroundFriction {
-            ground,
-            torso: vec![collider],
-            mu_s: scenario.mu_s() as Real,
-            mu_d: scenario.mu_d() as Real,
-            foot: scenario.config().foot_friction as Real,
-            slip_threshold: scenario.config().slip_threshold_mps as Real,
-        };
+        let friction = empty.friction(scenario, vec![collider]);
         Self {
-            physics,
+            physics: empty.physics,
             friction,
             body,
             ramp,

@@ -5,22 +5,20 @@
 //! [`World::step`] applies them as pure joint torques, integrates, and updates the sensors.
 //! A new `World` is built for every run; nothing carries over.
 
-use std::path::Path;
-
 use nalgebra::{UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
 use crate::contact_forces::ground_force_on;
-use crate::convert::{quat_to_na, to_na, to_rapier};
+use crate::convert::{quat_to_na, to_na};
 use crate::friction::GroundFriction;
-use crate::ground::insert_ramp;
-use crate::leg::{Leg, LegJoint, NUM_JOINTS, joint_name};
-use crate::observation::{BaseState, Contact, Imu, JointState, JointTorques, Observation};
-use crate::ramp::Ramp;
-use crate::robot_model::{RobotModel, SHELL_LINK, TRUNK_LINK};
-use crate::scenario::Scenario;
-use crate::start_state::StartState;
+use crate::ground::RampPhysics;
+use crate::robot_assembly::{RobotHandles, insert_robot};
+use glissade_model::leg::{Leg, NUM_JOINTS};
+use glissade_model::observation::{BaseState, Contact, Imu, JointState, JointTorques, Observation};
+use glissade_model::ramp::Ramp;
+use glissade_model::robot_model::RobotModel;
+use glissade_model::scenario::Scenario;
+use glissade_model::start_state::StartState;
 
 /// Why a world could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -31,21 +29,6 @@ pub enum WorldError {
     /// The robot description did not produce the expected rapier objects.
     #[error("robot description could not be turned into a multibody: {0}")]
     Assembly(String),
-}
-
-/// Rapier handles of the robot's parts.
-#[derive(Debug)]
-struct RobotHandles {
-    multibody: MultibodyIndex,
-    /// Multibody link id of the child link of each actuated joint.
-    joint_links: [usize; NUM_JOINTS],
-    /// Parent and child bodies of each actuated joint.
-    joint_bodies: [(RigidBodyHandle, RigidBodyHandle); NUM_JOINTS],
-    trunk: RigidBodyHandle,
-    bodies: Vec<RigidBodyHandle>,
-    feet: [ColliderHandle; 4],
-    /// Colliders of each leg except its foot (hip, thigh, calf).
-    torso: Vec<ColliderHandle>,
 }
 
 /// One simulated run.
@@ -74,23 +57,15 @@ impl World {
         start: &StartState,
     ) -> Result<Self, WorldError> {
         check_start(start)?;
-        let ramp = Ramp::new(scenario.slope_rad(), scenario.config().ramp_length_m);
-        let mut physics = PhysicsWorld::new();
-        let gravity = Vector3::new(0.0, 0.0, -scenario.gravity());
-        physics.gravity = to_rapier(&gravity);
-        physics.integration_parameters.dt = scenario.time_step() as Real;
-        physics.integration_parameters.num_solver_iterations = scenario.config().substeps;
-
-        let ground = insert_ramp(&mut physics, &ramp);
-        let robot = insert_robot(&mut physics, model)?;
-        let friction = GroundFriction {
+        let mut empty = RampPhysics::new(scenario);
+        let robot = insert_robot(&mut empty.physics, model)?;
+        let friction = empty.friction(scenario, robot.torso.clone());
+        let RampPhysics {
+            physics,
             ground,
-            torso: robot.torso.clone(),
-            mu_s: scenario.mu_s() as Real,
-            mu_d: scenario.mu_d() as Real,
-            foot: scenario.config().foot_friction as Real,
-            slip_threshold: scenario.config().slip_threshold_mps as Real,
-        };
+            ramp,
+        } = empty;
+        let gravity = Vector3::new(0.0, 0.0, -scenario.gravity());
         let mut world = Self {
             physics,
             friction,
@@ -403,115 +378,4 @@ fn check_start(start: &StartState) -> Result<(), WorldError> {
         ));
     }
     Ok(())
-}
-
-fn insert_robot(
-    physics: &mut PhysicsWorld,
-    model: &RobotModel,
-) -> Result<RobotHandles, WorldError> {
-    let options = UrdfLoaderOptions {
-        rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
-        collider_blueprint: ColliderBuilder::default().density(0.0).restitution(0.0),
-        ..UrdfLoaderOptions::default()
-    };
-    let description = model.description();
-    let urdf_robot = UrdfRobot::from_robot(description, options, Path::new("."));
-    let link_names: Vec<String> = urdf_robot
-        .links
-        .iter()
-        .map(|l| description.links[l.urdf_link_index].name.clone())
-        .collect();
-    let joint_info: Vec<(String, usize, usize)> = urdf_robot
-        .joints
-        .iter()
-        .map(|j| {
-            (
-                description.joints[j.urdf_joint_index].name.clone(),
-                j.link1,
-                j.link2,
-            )
-        })
-        .collect();
-    let handles = urdf_robot.insert_using_multibody_joints(
-        &mut physics.bodies,
-        &mut physics.colliders,
-        &mut physics.multibody_joints,
-        UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
-    );
-    let body_of = |name: &str| -> Result<RigidBodyHandle, WorldError> {
-        link_names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| handles.links[i].body)
-            .ok_or_else(|| WorldError::Assembly(format!("link `{name}` was not created")))
-    };
-    let colliders_of = |name: &str| -> Result<Vec<ColliderHandle>, WorldError> {
-        let i = link_names
-            .iter()
-            .position(|n| n == name)
-            .ok_or_else(|| WorldError::Assembly(format!("link `{name}` was not created")))?;
-        Ok(handles.links[i]
-            .colliders
-            .iter()
-            .map(|c| c.handle)
-            .collect())
-    };
-    let trunk = body_of(TRUNK_LINK)?;
-    let shell_body = body_of(SHELL_LINK)?;
-    let hull: Vec<Vector> = model.shell_points().iter().map(to_rapier).collect();
-    let shell_collider = ColliderBuilder::convex_hull(&hull)
-        .ok_or_else(|| WorldError::Assembly("the belly shell hull could not be built".into()))?
-        .density(0.0)
-        .restitution(0.0)
-        .build();
-    let shell =
-        physics
-            .colliders
-            .insert_with_parent(shell_collider, shell_body, &mut physics.bodies);
-    let mut torso = colliders_of(TRUNK_LINK)?;
-    torso.push(shell);
-
-    let mut joint_links = [0usize; NUM_JOINTS];
-    let mut joint_bodies = [(trunk, trunk); NUM_JOINTS];
-    let multibody = physics
-        .multibody_joints
-        .rigid_body_link(trunk)
-        .map(|l| l.multibody)
-        .ok_or_else(|| WorldError::Assembly("the trunk is not part of a multibody".into()))?;
-    for leg in Leg::ALL {
-        for joint in LegJoint::ALL {
-            let name = joint_name(leg, joint);
-            let (_, link1, link2) = joint_info
-                .iter()
-                .find(|(n, _, _)| *n == name)
-                .ok_or_else(|| WorldError::Assembly(format!("joint `{name}` was not created")))?;
-            let (parent, child) = (handles.links[*link1].body, handles.links[*link2].body);
-            let link_id = physics
-                .multibody_joints
-                .rigid_body_link(child)
-                .map(|l| l.id)
-                .ok_or_else(|| {
-                    WorldError::Assembly(format!("joint `{name}` is not in the multibody"))
-                })?;
-            joint_links[leg.joint_index(joint)] = link_id;
-            joint_bodies[leg.joint_index(joint)] = (parent, child);
-        }
-    }
-    let mut feet = [shell; 4];
-    for leg in Leg::ALL {
-        let foot = colliders_of(&format!("{}_foot", leg.name()))?;
-        feet[leg.index()] = *foot.first().ok_or_else(|| {
-            WorldError::Assembly(format!("foot of {} has no collider", leg.name()))
-        })?;
-    }
-    let bodies = handles.links.iter().map(|l| l.body).collect();
-    Ok(RobotHandles {
-        multibody,
-        joint_links,
-        joint_bodies,
-        trunk,
-        bodies,
-        feet,
-        torso,
-    })
 }

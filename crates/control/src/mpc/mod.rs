@@ -3,6 +3,7 @@
 //! ([`qp`]) whose unknowns are the ground reaction forces.
 
 pub mod qp;
+mod qp_layout;
 pub mod srbd;
 
 pub use qp::{ConvexMpc, MpcProblem, MpcSettings, MpcSolution};

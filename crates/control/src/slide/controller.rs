@@ -1,6 +1,8 @@
 //! The sliding controller and its configuration.
 
-use glissade_sim::{JointTorques, Leg, LegGeometry, LegJoint, NUM_JOINTS, Observation, RobotModel};
+use glissade_model::{
+    JointTorques, Leg, LegGeometry, LegJoint, NUM_JOINTS, Observation, RobotModel,
+};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -91,6 +93,8 @@ pub struct SlideParamsError {
 
 impl SlideParams {
     /// Checks every field; the error names the first that is out of range.
+    ///
+    /// One check per field, in the order of the struct, on purpose: each names its field and range.
     pub fn validate(&self) -> Result<(), SlideParamsError> {
         let scalar = [
             (

@@ -6,4 +6,4 @@ mod controller;
 pub mod impedance;
 pub mod trajectory;
 
-pub use controller::{SlideController, SlideParams};
+pub use controller::{SlideController, SlideParams, SlideParamsError};

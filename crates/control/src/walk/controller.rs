@@ -12,17 +12,21 @@
 //! Swing legs track the swing trajectory with a joint PD whose references come from the
 //! closed-form IK and `J^-1` of the reference velocity.
 
-use glissade_sim::composite::composite_body;
-use glissade_sim::{JointTorques, Leg, LegGeometry, LegJoint, NUM_JOINTS, Observation, RobotModel};
+use glissade_model::composite::composite_body;
+use glissade_model::{
+    JointTorques, Leg, LegGeometry, LegJoint, NUM_JOINTS, Observation, RobotModel,
+};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::mpc::qp::MpcStatus;
 use crate::mpc::{ConvexMpc, MpcProblem, State};
 use crate::walk::gait::TrotGait;
 use crate::walk::params::{WalkParams, WalkParamsError};
-use crate::walk::swing::swing_point;
 use crate::walk::terrain::TerrainFrame;
 use crate::{Controller, MpcStats, Telemetry};
+
+mod leg_torque;
+mod mpc_plan;
 
 /// Why a walking controller could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -92,6 +96,8 @@ pub struct WalkController {
 impl WalkController {
     /// A walker for `model`, placed on a ramp of `slope_rad` (the experimenter's nominal
     /// standing pose depends on it; the controller itself estimates the terrain).
+    ///
+    /// Long on purpose: the walker's construction reads as one sequence (checks, standing pose, composite body, MPC pattern).
     pub fn new(
         model: &RobotModel,
         params: WalkParams,
@@ -241,102 +247,6 @@ impl WalkController {
     }
 
     /// Planned touchdown point of `leg` touching down `dt_touchdown` from now.
-    fn foothold(
-        &self,
-        leg: Leg,
-        s: &TerrainState,
-        cal: &Calibration,
-        speed: f64,
-        dt_touchdown: f64,
-    ) -> Vector3<f64> {
-        let g = &self.legs[leg.index()];
-        let hip = s.base + s.rotation * (g.hip_origin + Vector3::new(0.0, g.hip_offset_y, 0.0));
-        let stance_half = 0.5 * self.gait.stance_duration();
-        let feedback = |error: f64| (self.params.foothold_feedback_s * error).clamp(-0.05, 0.05);
-        Vector3::new(
-            hip.x
-                + speed * (dt_touchdown + stance_half)
-                + cal.shift
-                + feedback(s.com_velocity.x - speed),
-            hip.y + feedback(s.com_velocity.y),
-            self.foot_radius,
-        )
-    }
-
-    fn solve_mpc(&mut self, s: &TerrainState, cal: &Calibration, gait_time: f64, speed: f64) {
-        let n = self.params.horizon;
-        let dt = self.params.mpc_dt_s;
-        let (roll, pitch, yaw) = s.rotation.euler_angles();
-        let mut x0 = State::zeros();
-        x0.fixed_rows_mut::<3>(0)
-            .copy_from(&Vector3::new(roll, pitch, yaw));
-        x0.fixed_rows_mut::<3>(3).copy_from(&s.com);
-        x0.fixed_rows_mut::<3>(6).copy_from(&s.omega);
-        x0.fixed_rows_mut::<3>(9).copy_from(&s.com_velocity);
-        let com_height = cal.height + self.com_base.z;
-        let walking = gait_time >= 0.0;
-        let footholds: [Vector3<f64>; 4] = Leg::ALL.map(|leg| {
-            let to_touchdown = if walking {
-                self.gait.time_to_touchdown(leg, gait_time)
-            } else {
-                0.0
-            };
-            self.foothold(leg, s, cal, speed, to_touchdown)
-        });
-        for k in 0..n {
-            let t_k = gait_time + k as f64 * dt;
-            let mut x = State::zeros();
-            x[3] = s.com.x + speed * (k + 1) as f64 * dt;
-            x[4] = cal.lateral_reference;
-            x[5] = com_height;
-            x[9] = speed;
-            self.x_ref[k] = x;
-            let com_k = Vector3::new(s.com.x + speed * k as f64 * dt, s.com.y, s.com.z);
-            for leg in Leg::ALL {
-                let i = leg.index();
-                let stance_now = !walking || self.gait.in_stance(leg, gait_time);
-                let stance_k = !walking || t_k < 0.0 || self.gait.in_stance(leg, t_k);
-                self.stance[k][i] = stance_k;
-                // A foot still in the stance it is in now pushes from where it stands; after
-                // a swing, from its planned foothold.
-                let still_down = stance_now
-                    && (!walking
-                        || (self.gait.phase(leg, gait_time)
-                            + (t_k - gait_time) * self.gait.frequency)
-                            < self.gait.duty);
-                let foot = if still_down { s.feet[i] } else { footholds[i] };
-                self.lever[k][i] = foot - com_k;
-            }
-        }
-        let inertia = s.rotation.matrix() * self.inertia_base * s.rotation.matrix().transpose();
-        let problem = MpcProblem {
-            x0,
-            x_ref: &self.x_ref,
-            stance: &self.stance,
-            lever: &self.lever,
-            inertia_inv: inertia.try_inverse().unwrap_or_else(Matrix3::identity),
-            mass: self.mass,
-            gravity: cal.gravity,
-            yaw,
-            mu: self.params.friction_coefficient,
-            f_max: self.params.max_force_weights * self.mass * cal.gravity.norm(),
-        };
-        let solution = self.mpc.solve(&problem);
-        self.stats.solves += 1;
-        self.stats.solve_times_s.push(solution.solve_time);
-        self.stats.iterations += u64::from(solution.iterations);
-        self.last_solve = Some((solution.solve_time * 1e3, solution.status));
-        match solution.status {
-            MpcStatus::Solved => self.forces = solution.forces,
-            MpcStatus::Inaccurate => {
-                self.stats.inaccurate += 1;
-                self.forces = solution.forces;
-            }
-            // Keep the last feasible plan.
-            MpcStatus::Failed => self.stats.failures += 1,
-        }
-    }
-
     fn stand_torques(&self, obs: &Observation) -> JointTorques {
         JointTorques(std::array::from_fn(|i| {
             self.params.stand_kp * (self.stand_joints[i] - obs.joints.q[i])
@@ -412,8 +322,7 @@ impl Controller for WalkController {
                 obs.joints.qdot[k + 1],
                 obs.joints.qdot[k + 2],
             ];
-            let g = &self.legs[i];
-            let jac = g.foot_jacobian(&q);
+            let jac = self.legs[i].foot_jacobian(&q);
             let swing = if gait_time >= 0.0 {
                 self.gait.swing_progress(leg, gait_time)
             } else {
@@ -422,37 +331,9 @@ impl Controller for WalkController {
             let leg_tau = match swing {
                 None => {
                     self.liftoff[i] = None;
-                    let f_base = s.rotation.inverse() * self.forces[i];
-                    -(jac.transpose() * f_base)
+                    self.stance_torque(leg, &s, &jac)
                 }
-                Some(progress) => {
-                    let start = *self.liftoff[i].get_or_insert(s.feet[i]);
-                    let remaining = (1.0 - progress) * self.gait.swing_duration();
-                    let end = self.foothold(leg, &s, &cal, speed, remaining);
-                    let (p, v) = swing_point(
-                        &start,
-                        &end,
-                        self.params.swing_clearance_m,
-                        progress,
-                        self.gait.swing_duration(),
-                    );
-                    let p_base = s.rotation.inverse() * (p - s.base);
-                    let v_base =
-                        s.rotation.inverse() * (v - s.base_velocity - s.omega.cross(&(p - s.base)));
-                    if let Ok(q_ref) = g.inverse(&p_base) {
-                        self.swing_reference[i] = q_ref;
-                    }
-                    let q_ref = self.swing_reference[i];
-                    let qdot_ref = g
-                        .foot_jacobian(&q_ref)
-                        .try_inverse()
-                        .map(|inv| inv * v_base)
-                        .unwrap_or_else(Vector3::zeros);
-                    Vector3::from_fn(|j, _| {
-                        self.params.swing_kp * (q_ref[j] - q[j])
-                            + self.params.swing_kd * (qdot_ref[j] - qdot[j])
-                    })
-                }
+                Some(progress) => self.swing_torque(leg, &s, &cal, speed, progress, &q, &qdot),
             };
             tau[k..k + 3].copy_from_slice(leg_tau.as_slice());
         }

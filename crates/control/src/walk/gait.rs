@@ -1,7 +1,7 @@
 //! The periodic trot scheduler: diagonal leg pairs alternate, each leg in stance for the
 //! first `duty` fraction of its cycle.
 
-use glissade_sim::Leg;
+use glissade_model::Leg;
 
 /// A trot with a step frequency and a duty factor.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -99,6 +99,8 @@ pub struct WalkParamsError {
 
 impl WalkParams {
     /// Checks every field; the error names the first that is out of range.
+    ///
+    /// One check per field, in the order of the struct, on purpose: each names its field and range.
     pub fn validate(&self) -> Result<(), WalkParamsError> {
         let checks = [
             (

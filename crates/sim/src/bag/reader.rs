@@ -8,7 +8,7 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use super::BagError;
 use super::messages::*;
 use super::writer::{BELLY_TOPIC, FOOT_TOPICS};
-use crate::leg::NUM_JOINTS;
+use glissade_model::leg::NUM_JOINTS;
 
 /// Everything logged at one step.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -54,6 +54,8 @@ fn vec3(v: &Vector3Msg) -> Vector3<f64> {
 
 /// Reads and decodes `path`. A file without a valid footer and summary (a run killed while
 /// writing, a truncated copy) is rejected: it is never returned as a shorter table.
+///
+/// Long on purpose: one pass over the messages, decoding each channel into the step it belongs to.
 pub fn read_bag(path: &Path) -> Result<Bag, BagError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| BagError::Read {

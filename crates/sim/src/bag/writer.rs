@@ -12,8 +12,8 @@ use mcap::records::{MessageHeader, Metadata};
 
 use super::BagError;
 use super::messages::*;
-use crate::leg::{Leg, joint_names};
-use crate::observation::Observation;
+use glissade_model::leg::{Leg, joint_names};
+use glissade_model::observation::Observation;
 
 /// Topic of each foot's wrench, in leg order.
 pub const FOOT_TOPICS: [&str; 4] = [
@@ -66,6 +66,8 @@ fn quat(q: &nalgebra::UnitQuaternion<f64>) -> QuaternionMsg {
 impl BagWriter {
     /// Opens `path` (written as `path.tmp` until [`Self::finish`]); `metadata` goes into a
     /// `glissade` metadata record; one step in `every` is logged.
+    ///
+    /// Long on purpose: the file, its profile and one channel per topic, set up in the order a reader sees them.
     pub fn create(
         path: &Path,
         metadata: &BTreeMap<String, String>,
@@ -160,6 +162,8 @@ impl BagWriter {
     }
 
     /// Logs one step (if it falls on the logging rate): every topic at the observation's time.
+    ///
+    /// Long on purpose: one message per channel for the step, written in channel order.
     pub fn record(
         &mut self,
         obs: &Observation,

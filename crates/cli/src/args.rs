@@ -1,0 +1,232 @@
+//! The command line: every subcommand and its arguments (clap). Values are parsed here and
+//! validated where they are used (the scenario, the sweep configuration, the bed), so that
+//! every error names the field and its allowed range.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use glissade_study::granular_run::GranularOptions;
+use glissade_study::model::Mode;
+use glissade_study::model::scenario::LUNAR_GRAVITY;
+
+/// The modes `glissade run` can simulate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RunMode {
+    /// Lying on the belly shell, front legs pushing.
+    Slide,
+    /// Trotting under the convex MPC.
+    Walk,
+}
+
+impl From<RunMode> for Mode {
+    fn from(mode: RunMode) -> Self {
+        match mode {
+            RunMode::Slide => Mode::Slide,
+            RunMode::Walk => Mode::Walk,
+        }
+    }
+}
+
+/// Walk or slide? Energy cost of quadruped locomotion on lunar slopes.
+#[derive(Debug, Parser)]
+#[command(name = "glissade", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print the robot model's figures (masses, joint limits, belly shell).
+    Model {
+        /// A URDF file to validate instead of the built-in Aliengo.
+        #[arg(long)]
+        urdf: Option<std::path::PathBuf>,
+    },
+    /// Simulate one run and print its record.
+    Run(RunArgs),
+    /// Energy, distance and CoT of a run's signal table (CSV or Parquet).
+    Cot(CotArgs),
+    /// Run the whole experiment (default: the embedded SPEC protocol) and write the tables,
+    /// figures and summary.
+    Sweep(SweepArgs),
+    /// Export a run's bag as the signal table (one row per logged step of the measured window).
+    Export(ExportArgs),
+    /// Rebuild the tables and the summary from a sweep's saved runs.
+    Analyze {
+        /// The sweep's output folder.
+        dir: PathBuf,
+    },
+    /// Replay a rigid-ramp sliding run's joint trajectory on a granular (DEM gravel) bed and
+    /// print its record (mode slide-granular, Cartesian CoT).
+    Replay(ReplayArgs),
+    /// Redraw the figures (and the summary) from a sweep's saved runs.
+    Plot {
+        /// The sweep's output folder.
+        dir: PathBuf,
+    },
+}
+
+/// Arguments of `glissade export`.
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// The run's bag (`glissade run --log`).
+    pub bag: PathBuf,
+    /// Write CSV here.
+    #[arg(long, required_unless_present = "parquet")]
+    pub csv: Option<PathBuf>,
+    /// Write Parquet here.
+    #[arg(long)]
+    pub parquet: Option<PathBuf>,
+}
+
+/// Arguments of `glissade replay`.
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// Replay on the granular bed (the only terrain replay supports; required so that the
+    /// command says what it does).
+    #[arg(long, required = true)]
+    pub granular: bool,
+    /// The rigid sliding run's bag (`glissade run --mode slide --log`).
+    #[arg(long, conflicts_with_all = ["slope", "mu_s", "seed", "distance"])]
+    pub from: Option<PathBuf>,
+    /// Re-simulate the rigid sliding run on this slope, degrees.
+    #[arg(long, required_unless_present = "from")]
+    pub slope: Option<f64>,
+    /// Torso static friction of the rigid run.
+    #[arg(long = "mu-s", default_value_t = 0.6)]
+    pub mu_s: f64,
+    /// Seed of the rigid run.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Distance of the re-simulated rigid run's measured window, m (SPEC: 2).
+    #[arg(long, default_value_t = 2.0)]
+    pub distance: f64,
+    /// Mean particle diameter, m.
+    #[arg(long, default_value_t = GranularOptions::default().particle_diameter)]
+    pub particle_diameter: f64,
+    /// Simulated Young's modulus of the gravel, Pa (SPEC's gravel: 29e9).
+    #[arg(long, default_value_t = GranularOptions::default().youngs_modulus)]
+    pub youngs_modulus: f64,
+    /// Bed length along the slope, m.
+    #[arg(long, default_value_t = GranularOptions::default().bed_length)]
+    pub bed_length: f64,
+    /// Bed width, m.
+    #[arg(long, default_value_t = GranularOptions::default().bed_width)]
+    pub bed_width: f64,
+    /// Bed depth, m.
+    #[arg(long, default_value_t = GranularOptions::default().bed_depth)]
+    pub bed_depth: f64,
+    /// Folder of cached settled beds.
+    #[arg(long, default_value = "cache/granular")]
+    pub cache: PathBuf,
+    /// Write the replay's signal table here (.csv or .parquet).
+    #[arg(long)]
+    pub signals: Option<PathBuf>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `glissade sweep`.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// A sweep configuration (TOML; see configs/sweep.toml) instead of the embedded default.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+    /// Repetitions per condition, granular block included (overrides the configuration).
+    #[arg(long)]
+    pub reps: Option<usize>,
+    /// Skip the granular block (SPEC section 8 replays on a gravel bed, the slow part).
+    #[arg(long)]
+    pub no_granular: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// A small smoke grid (2 slopes, 2 repetitions, 0.5 m).
+    #[arg(long, conflicts_with = "config")]
+    pub quick: bool,
+    /// Continue an interrupted sweep in --out without redoing finished runs.
+    #[arg(long)]
+    pub resume: bool,
+    /// Keep every run's ROS 2 bag under OUT/logs/ (MCAP, every step).
+    #[arg(long)]
+    pub log: bool,
+    /// Stop after this many new runs (a staged sweep; continue with --resume).
+    #[arg(long)]
+    pub stop_after: Option<usize>,
+}
+
+/// Arguments of `glissade cot`.
+#[derive(Debug, clap::Args)]
+pub struct CotArgs {
+    /// Signal table written by `glissade run --signals` or `export`, or the run's `.mcap` bag.
+    pub file: std::path::PathBuf,
+    /// Rebuild joint torques and velocities from the foot forces and velocities
+    /// (tau = J^T F + tau_free, qdot = J^-1 xdot) instead of using the joint signals.
+    #[arg(long)]
+    pub cartesian: bool,
+    /// Time window T0:T1 in seconds (default: the whole table).
+    #[arg(long, value_parser = parse_window)]
+    pub window: Option<(f64, f64)>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_window(text: &str) -> Result<(f64, f64), String> {
+    let (a, b) = text
+        .split_once(':')
+        .ok_or_else(|| format!("`{text}` is not T0:T1"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("`{v}` is not a number of seconds"))
+    };
+    let (t0, t1) = (parse(a)?, parse(b)?);
+    if !(t0.is_finite() && t1.is_finite() && t0 < t1) {
+        return Err(format!("window {t0}:{t1} must have T0 < T1"));
+    }
+    Ok((t0, t1))
+}
+
+/// Arguments of `glissade run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Locomotion mode.
+    #[arg(long, value_enum)]
+    pub mode: RunMode,
+    /// Ramp inclination, degrees, in [0, 60).
+    #[arg(long)]
+    pub slope: f64,
+    /// Torso static friction coefficient (mu_d = 0.85 mu_s); walking runs record it too.
+    #[arg(long = "mu-s", default_value_t = 0.6)]
+    pub mu_s: f64,
+    /// Commanded forward speed, m/s.
+    #[arg(long, default_value_t = 0.2)]
+    pub speed: f64,
+    /// Gravity, m/s^2 (default lunar).
+    #[arg(long, default_value_t = LUNAR_GRAVITY)]
+    pub gravity: f64,
+    /// Seed of the run's perturbation.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Write the measured window's signal table here (.csv or .parquet).
+    #[arg(long)]
+    pub signals: Option<std::path::PathBuf>,
+    /// Log the whole run as a ROS 2 bag (MCAP) here.
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Log one physics step in this many (default 1: every step; energy is always
+    /// integrated at the full rate).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub log_every: u64,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}

@@ -1,0 +1,171 @@
+//! `summary.md`: the figures and the tables of a sweep together, with the configuration and
+//! the version that produced them.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use glissade_cot::crossing::Verdict;
+use glissade_model::Mode;
+
+use crate::analysis::Analysis;
+use crate::atomic_file::write_atomically;
+use crate::error::StudyError;
+use crate::figures::{FIGURES, GRANULAR_FIGURE};
+use crate::sweep::config::SweepConfig;
+
+fn cell(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".to_string(), |x| format!("{x:.digits$}"))
+}
+
+/// The transition angles of every compared pair, or its verdict.
+fn transition_angles(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
+    writeln!(s, "## Transition angles\n")?;
+    writeln!(
+        s,
+        "| walking speed (m/s) | mu_s | verdict | alpha* (deg) | direction | bootstrap std (deg) | 95 % interval (deg) | support |"
+    )?;
+    writeln!(s, "|---|---|---|---|---|---|---|---|")?;
+    for p in &analysis.pairs {
+        match &p.verdict {
+            Verdict::Crossings(crossings) => {
+                for c in crossings {
+                    writeln!(
+                        s,
+                        "| {} | {} | {} | {:.2} | {:?} | {} | {} .. {} | {:.2} |",
+                        p.speed_mps,
+                        p.mu_s,
+                        p.verdict.label(),
+                        c.angle_deg,
+                        c.direction,
+                        cell(c.std_deg, 2),
+                        cell(c.ci95_low_deg, 2),
+                        cell(c.ci95_high_deg, 2),
+                        c.support
+                    )?;
+                }
+            }
+            other => writeln!(
+                s,
+                "| {} | {} | {} | - | - | - | - | - |",
+                p.speed_mps,
+                p.mu_s,
+                other.label()
+            )?,
+        }
+    }
+    Ok(())
+}
+
+/// Links to the figures.
+fn figures(s: &mut String) -> Result<(), StudyError> {
+    writeln!(s, "\n## Figures\n")?;
+    for f in FIGURES {
+        writeln!(s, "![{f}]({f}.png)\n")?;
+    }
+    Ok(())
+}
+
+/// Granular against rigid sliding CoT, when the sweep replayed runs on the bed.
+fn granular_comparison(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
+    let granular: Vec<_> = analysis
+        .conditions
+        .iter()
+        .filter(|c| c.mode == Mode::SlideGranular)
+        .collect();
+    if !granular.is_empty() {
+        writeln!(s, "![{GRANULAR_FIGURE}]({GRANULAR_FIGURE}.png)\n")?;
+        writeln!(
+            s,
+            "## Granular vs rigid sliding
+"
+        )?;
+        writeln!(
+            s,
+            "The rigid runs' joint trajectories replayed on the DEM gravel bed (SPEC section 8); CoT from the Cartesian path.\n"
+        )?;
+        writeln!(
+            s,
+            "| slope (deg) | mu_s | rigid CoT | gravel CoT | gravel / rigid | gravel ok / failed |"
+        )?;
+        writeln!(s, "|---|---|---|---|---|---|")?;
+        for g in granular {
+            let rigid = analysis
+                .conditions
+                .iter()
+                .find(|c| c.mode == Mode::Slide && c.slope_deg == g.slope_deg && c.mu_s == g.mu_s)
+                .and_then(|c| c.cot_mean);
+            let ratio = match (g.cot_mean, rigid) {
+                (Some(a), Some(b)) if b > 0.0 => Some(a / b),
+                _ => None,
+            };
+            writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} / {} |",
+                g.slope_deg,
+                g.mu_s,
+                cell(rigid, 4),
+                cell(g.cot_mean, 4),
+                cell(ratio, 3),
+                g.n_ok,
+                g.n_failed
+            )?;
+        }
+        writeln!(s)?;
+    }
+    Ok(())
+}
+
+/// Every condition's statistics.
+fn conditions(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
+    writeln!(s, "## Conditions\n")?;
+    writeln!(
+        s,
+        "| mode | slope (deg) | speed (m/s) | mu_s | ok | failed | CoT mean | CoT std | 95 % CI |"
+    )?;
+    writeln!(s, "|---|---|---|---|---|---|---|---|---|")?;
+    for c in &analysis.conditions {
+        writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} .. {} |",
+            c.mode,
+            c.slope_deg,
+            c.speed_mps,
+            c.mu_s,
+            c.n_ok,
+            c.n_failed,
+            cell(c.cot_mean, 4),
+            cell(c.cot_std, 4),
+            cell(c.cot_ci95_low, 4),
+            cell(c.cot_ci95_high, 4)
+        )?;
+    }
+    writeln!(
+        s,
+        "\nWalking runs carry the scenario's default torso friction (mu_s 0.6); it plays no part in walking.\n"
+    )?;
+    Ok(())
+}
+
+/// Writes `summary.md` into `out`: the transition angles, the figures, the granular
+/// comparison (when the sweep has one), the conditions and the configuration.
+pub fn write_summary(
+    out: &Path,
+    config: &SweepConfig,
+    analysis: &Analysis,
+) -> Result<(), StudyError> {
+    let mut s = String::new();
+    writeln!(s, "# glissade sweep\n")?;
+    writeln!(
+        s,
+        "glissade {} — {} runs, {} failed (failed runs are counted, never averaged).\n",
+        env!("CARGO_PKG_VERSION"),
+        analysis.runs,
+        analysis.failed
+    )?;
+    transition_angles(&mut s, analysis)?;
+    figures(&mut s)?;
+    granular_comparison(&mut s, analysis)?;
+    conditions(&mut s, analysis)?;
+    writeln!(s, "## Configuration\n\n```toml\n{}```", config.to_toml()?)?;
+    write_atomically(&out.join("summary.md"), s.as_bytes())
+}

@@ -1,0 +1,368 @@
+//! The sweep's configuration: plain data read from TOML (the embedded default is
+//! `configs/sweep.toml`), validated before any run starts.
+
+use serde::{Deserialize, Serialize};
+
+use crate::granular_run::GranularOptions;
+
+const DEFAULT: &str = include_str!("../../../../configs/sweep.toml");
+
+/// The walking block of the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkGrid {
+    /// Slopes, degrees.
+    pub slopes_deg: Vec<f64>,
+    /// Commanded speeds, m/s.
+    pub speeds_mps: Vec<f64>,
+}
+
+/// The sliding block of the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlideGrid {
+    /// Slopes, degrees.
+    pub slopes_deg: Vec<f64>,
+    /// Torso static friction coefficients.
+    pub mu_s: Vec<f64>,
+    /// Commanded speed of the sliding gait, m/s.
+    pub speed_mps: f64,
+}
+
+/// Which (speed, mu_s) pairs are compared.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Comparison {
+    /// Walking speeds, m/s.
+    pub speeds_mps: Vec<f64>,
+    /// Sliding mu_s values.
+    pub mu_s: Vec<f64>,
+    /// Bootstrap replicates.
+    pub bootstrap_replicates: usize,
+}
+
+/// The granular block (SPEC section 8): rigid sliding runs replayed on a gravel bed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GranularBlock {
+    /// Whether the sweep runs it (`glissade sweep --no-granular` also skips it).
+    pub enabled: bool,
+    /// Slopes, degrees.
+    pub slopes_deg: Vec<f64>,
+    /// Torso static friction of the replayed rigid runs.
+    pub mu_s: Vec<f64>,
+    /// Repetitions per condition (seeds seed .. seed + repetitions - 1, the rigid runs'
+    /// own seeds).
+    pub repetitions: usize,
+    /// Bed and particle parameters.
+    pub bed: GranularOptions,
+}
+
+impl Default for GranularBlock {
+    /// SPEC section 8's block, disabled.
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            slopes_deg: vec![5.0, 20.0],
+            mu_s: vec![0.6],
+            repetitions: 10,
+            bed: GranularOptions::default(),
+        }
+    }
+}
+
+/// The whole sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepConfig {
+    /// Seed of repetition 0.
+    pub seed: u64,
+    /// Repetitions per condition.
+    pub repetitions: usize,
+    /// Distance per run, m.
+    pub distance_m: f64,
+    /// Gravity, m/s^2.
+    pub gravity_mps2: f64,
+    /// Walking grid.
+    pub walk: WalkGrid,
+    /// Sliding grid.
+    pub slide: SlideGrid,
+    /// Comparison pairs.
+    pub comparison: Comparison,
+    /// Granular replays (absent in configurations written before the block existed:
+    /// then disabled).
+    #[serde(default)]
+    pub granular: GranularBlock,
+}
+
+/// A configuration that cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// Not TOML, an unknown key, a missing key or a wrong type.
+    #[error("sweep configuration: {0}")]
+    Parse(String),
+    /// The configuration could not be written as TOML.
+    #[error("sweep configuration cannot be written as TOML: {0}")]
+    Serialise(String),
+    /// A value out of range.
+    #[error("sweep configuration key `{key}` = {value} is invalid; allowed: {allowed}")]
+    Invalid {
+        /// Dotted key.
+        key: &'static str,
+        /// Its value.
+        value: String,
+        /// What is accepted.
+        allowed: &'static str,
+    },
+}
+
+impl SweepConfig {
+    /// The embedded default protocol.
+    pub fn default_protocol() -> Self {
+        // The embedded file is part of the binary and checked by this module's tests.
+        Self::from_toml(DEFAULT).expect("the embedded configs/sweep.toml is valid")
+    }
+
+    /// The text of the embedded default.
+    pub fn default_text() -> &'static str {
+        DEFAULT
+    }
+
+    /// A small smoke grid: two slopes, one speed, two friction values, two repetitions,
+    /// 0.5 m per run.
+    pub fn quick() -> Self {
+        let mut c = Self::default_protocol();
+        c.repetitions = 2;
+        c.distance_m = 0.5;
+        c.walk.slopes_deg = vec![0.0, 30.0];
+        c.walk.speeds_mps = vec![0.2];
+        c.slide.slopes_deg = vec![0.0, 30.0];
+        c.slide.mu_s = vec![0.4, 0.8];
+        c.comparison.speeds_mps = vec![0.2];
+        c.comparison.mu_s = vec![0.4, 0.8];
+        c.comparison.bootstrap_replicates = 200;
+        c.granular.enabled = false;
+        c
+    }
+
+    /// Parses and validates TOML text.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks every value; the error names the first offending key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.repetitions == 0 || self.repetitions > 1000 {
+            return invalid("repetitions", self.repetitions.to_string(), "1 to 1000");
+        }
+        if !(self.distance_m.is_finite() && self.distance_m > 0.0 && self.distance_m <= 20.0) {
+            return invalid("distance_m", self.distance_m.to_string(), "0 < d <= 20 m");
+        }
+        if !(self.gravity_mps2.is_finite() && self.gravity_mps2 > 0.0) {
+            return invalid(
+                "gravity_mps2",
+                self.gravity_mps2.to_string(),
+                "a positive value in m/s^2",
+            );
+        }
+        self.walk.validate()?;
+        self.slide.validate()?;
+        self.comparison.validate(&self.walk, &self.slide)?;
+        if self.granular.enabled {
+            self.granular.validate(self.gravity_mps2)?;
+        }
+        Ok(())
+    }
+
+    /// The configuration as TOML (saved next to the results); an error, never an empty
+    /// text, if it cannot be written.
+    pub fn to_toml(&self) -> Result<String, ConfigError> {
+        toml::to_string(self).map_err(|e| ConfigError::Serialise(e.to_string()))
+    }
+}
+
+fn invalid(key: &'static str, value: String, allowed: &'static str) -> Result<(), ConfigError> {
+    Err(ConfigError::Invalid {
+        key,
+        value,
+        allowed,
+    })
+}
+
+fn list(values: &[f64]) -> String {
+    format!("{values:?}")
+}
+
+fn slopes_ok(slopes: &[f64], max_deg: f64) -> bool {
+    !slopes.is_empty()
+        && slopes
+            .iter()
+            .all(|s| s.is_finite() && *s >= 0.0 && *s < max_deg)
+}
+
+fn coefficients_ok(values: &[f64]) -> bool {
+    !values.is_empty()
+        && values
+            .iter()
+            .all(|m| m.is_finite() && *m > 0.0 && *m <= 2.0)
+}
+
+fn speed_ok(v: f64) -> bool {
+    v.is_finite() && v > 0.0 && v <= 1.0
+}
+
+impl WalkGrid {
+    fn validate(&self) -> Result<(), ConfigError> {
+        if !slopes_ok(&self.slopes_deg, 60.0) {
+            return invalid(
+                "walk.slopes_deg",
+                list(&self.slopes_deg),
+                "a non-empty list of slopes in [0, 60) degrees",
+            );
+        }
+        if self.speeds_mps.is_empty() || !self.speeds_mps.iter().all(|v| speed_ok(*v)) {
+            return invalid(
+                "walk.speeds_mps",
+                list(&self.speeds_mps),
+                "a non-empty list of speeds in (0, 1] m/s",
+            );
+        }
+        Ok(())
+    }
+}
+
+impl SlideGrid {
+    fn validate(&self) -> Result<(), ConfigError> {
+        if !slopes_ok(&self.slopes_deg, 60.0) {
+            return invalid(
+                "slide.slopes_deg",
+                list(&self.slopes_deg),
+                "a non-empty list of slopes in [0, 60) degrees",
+            );
+        }
+        if !coefficients_ok(&self.mu_s) {
+            return invalid(
+                "slide.mu_s",
+                list(&self.mu_s),
+                "a non-empty list of coefficients in (0, 2]",
+            );
+        }
+        if !speed_ok(self.speed_mps) {
+            return invalid("slide.speed_mps", self.speed_mps.to_string(), "(0, 1] m/s");
+        }
+        Ok(())
+    }
+}
+
+impl Comparison {
+    fn validate(&self, walk: &WalkGrid, slide: &SlideGrid) -> Result<(), ConfigError> {
+        if self.speeds_mps.iter().any(|v| !walk.speeds_mps.contains(v)) {
+            return invalid(
+                "comparison.speeds_mps",
+                list(&self.speeds_mps),
+                "speeds listed in walk.speeds_mps",
+            );
+        }
+        if self.mu_s.iter().any(|m| !slide.mu_s.contains(m)) {
+            return invalid(
+                "comparison.mu_s",
+                list(&self.mu_s),
+                "values listed in slide.mu_s",
+            );
+        }
+        if self.bootstrap_replicates == 0 || self.bootstrap_replicates > 100_000 {
+            return invalid(
+                "comparison.bootstrap_replicates",
+                self.bootstrap_replicates.to_string(),
+                "1 to 100000",
+            );
+        }
+        Ok(())
+    }
+}
+
+impl GranularBlock {
+    fn validate(&self, gravity_mps2: f64) -> Result<(), ConfigError> {
+        if !slopes_ok(&self.slopes_deg, 30.0 + 1e-12) {
+            return invalid(
+                "granular.slopes_deg",
+                list(&self.slopes_deg),
+                "a non-empty list of slopes in [0, 30] degrees",
+            );
+        }
+        if !coefficients_ok(&self.mu_s) {
+            return invalid(
+                "granular.mu_s",
+                list(&self.mu_s),
+                "a non-empty list of coefficients in (0, 2]",
+            );
+        }
+        if self.repetitions == 0 || self.repetitions > 1000 {
+            return invalid(
+                "granular.repetitions",
+                self.repetitions.to_string(),
+                "1 to 1000",
+            );
+        }
+        for &slope in &self.slopes_deg {
+            if let Err(e) = self.bed.bed_spec(slope, gravity_mps2).validate() {
+                return Err(ConfigError::Parse(format!("[granular.bed]: {e}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_protocol_is_the_spec_grid() {
+        let c = SweepConfig::default_protocol();
+        assert_eq!(
+            c.walk.slopes_deg.len() * c.walk.speeds_mps.len() * c.repetitions,
+            240
+        );
+        assert_eq!(
+            c.slide.slopes_deg.len() * c.slide.mu_s.len() * c.repetitions,
+            400
+        );
+        let g = &c.granular;
+        assert!(g.enabled);
+        assert_eq!(g.slopes_deg.len() * g.mu_s.len() * g.repetitions, 20);
+        assert_eq!(
+            SweepConfig::from_toml(&c.to_toml().expect("toml")).expect("round trip"),
+            c
+        );
+        // A configuration written before the granular block existed still reads, without it.
+        let old = c.to_toml().expect("toml");
+        let old = &old[..old.find("[granular]").expect("granular table")];
+        assert!(
+            !SweepConfig::from_toml(old)
+                .expect("old config")
+                .granular
+                .enabled
+        );
+    }
+
+    #[test]
+    fn bad_configurations_name_the_key() {
+        let unknown = format!("{}\nrepetitons = 3\n", SweepConfig::default_text());
+        let err = SweepConfig::from_toml(&unknown).expect_err("unknown key");
+        assert!(err.to_string().contains("repetitons"), "{err}");
+        let empty =
+            SweepConfig::default_text().replace("mu_s = [0.4, 0.5, 0.6, 0.7, 0.8]", "mu_s = []");
+        let err = SweepConfig::from_toml(&empty).expect_err("empty grid");
+        assert!(err.to_string().contains("slide.mu_s"), "{err}");
+        let coarse = SweepConfig::default_text()
+            .replace("particle_diameter = 0.02", "particle_diameter = 0.5");
+        let err = SweepConfig::from_toml(&coarse).expect_err("granular bed");
+        assert!(err.to_string().contains("particle_diameter"), "{err}");
+        let steep = SweepConfig::default_text().replacen("30.0, 35.0]", "30.0, 65.0]", 1);
+        let err = SweepConfig::from_toml(&steep).expect_err("out of range");
+        assert!(err.to_string().contains("walk.slopes_deg"), "{err}");
+    }
+}

@@ -1,0 +1,260 @@
+//! `glissade sweep`: every run of the configured grid, in parallel, each record saved at once
+//! (atomically) so that an interrupted sweep resumes without redoing finished runs.
+//!
+//! - [`config`]: the configuration (TOML, the embedded default protocol);
+//! - [`plan`]: every run of a configuration, with its stable identifier.
+
+pub mod config;
+pub mod plan;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use glissade_granular::bed::load_or_generate;
+use glissade_model::{Mode, RobotModel, Scenario, ScenarioConfig};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::atomic_file::write_atomically;
+use crate::episode::EpisodeSpec;
+use crate::error::StudyError;
+use crate::granular_run::{RigidSource, replay_granular};
+use crate::rigid_run::{BagLog, run_rigid};
+use crate::run_config::ControllerParams;
+use crate::run_record::{RunRecord, RunStatus};
+use config::SweepConfig;
+use plan::{PlannedRun, plan};
+
+/// A finished run as saved: the plan's identity plus the record.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SavedRun {
+    /// Identifier.
+    pub run_id: String,
+    /// Repetition index.
+    pub repetition: usize,
+    /// The record.
+    #[serde(flatten)]
+    pub record: RunRecord,
+}
+
+/// What a sweep reports while it runs (the command line draws a progress bar; a library
+/// caller may ignore it: every method has a no-op default).
+pub trait SweepProgress: Sync {
+    /// The sweep has `pending` runs to do.
+    fn start(&self, _pending: usize) {}
+    /// A stage before the runs (preparing a granular bed), in words.
+    fn stage(&self, _what: &str) {}
+    /// One run finished; `failed` runs have failed so far.
+    fn run_done(&self, _failed: usize) {}
+    /// Every run finished.
+    fn finish(&self) {}
+}
+
+/// A sweep that reports nothing.
+pub struct Silent;
+
+impl SweepProgress for Silent {}
+
+/// Options of one sweep invocation.
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Worker threads.
+    pub jobs: usize,
+    /// Continue a sweep whose records are already in `out`.
+    pub resume: bool,
+    /// Stop after this many new runs (for staged sweeps).
+    pub stop_after: Option<usize>,
+    /// Keep every run's ROS 2 bag (MCAP) under `out/logs/`.
+    pub keep_logs: bool,
+}
+
+/// Folder of the per-run records.
+pub fn runs_dir(out: &Path) -> PathBuf {
+    out.join("runs")
+}
+
+fn record_path(runs_dir: &Path, id: &str) -> PathBuf {
+    runs_dir.join(format!("{id}.json"))
+}
+
+/// Checks that `options.out` can take this sweep: a fresh folder, or with `--resume` one
+/// that holds the same configuration.
+fn check_folder(config: &SweepConfig, options: &SweepOptions) -> Result<(), StudyError> {
+    let runs_dir = runs_dir(&options.out);
+    let config_path = options.out.join("config.toml");
+    let existing = std::fs::read_dir(&runs_dir).map(|d| d.count()).unwrap_or(0);
+    if options.resume {
+        if let Ok(text) = std::fs::read_to_string(&config_path) {
+            let saved = SweepConfig::from_toml(&text).map_err(|e| StudyError::Corrupt {
+                path: config_path.clone(),
+                what: "sweep configuration",
+                message: e.to_string(),
+            })?;
+            if &saved != config {
+                return Err(StudyError::SweepFolder(format!(
+                    "{} holds a sweep with another configuration; resume it with that configuration or choose another --out",
+                    options.out.display()
+                )));
+            }
+        }
+    } else if existing > 0 {
+        return Err(StudyError::SweepFolder(format!(
+            "{} already holds {existing} run records; pass --resume to continue that sweep or choose another --out",
+            runs_dir.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Runs the sweep; returns the number of runs done by this invocation.
+pub fn run_sweep(
+    config: &SweepConfig,
+    options: &SweepOptions,
+    progress: &dyn SweepProgress,
+) -> Result<usize, StudyError> {
+    check_folder(config, options)?;
+    let runs_dir = runs_dir(&options.out);
+    std::fs::create_dir_all(&runs_dir).map_err(StudyError::io(&runs_dir))?;
+    if options.keep_logs {
+        let logs = options.out.join("logs");
+        std::fs::create_dir_all(&logs).map_err(StudyError::io(&logs))?;
+    }
+    let config_text = config.to_toml()?;
+    write_atomically(&options.out.join("config.toml"), config_text.as_bytes())?;
+    let mut pending: Vec<PlannedRun> = plan(config)
+        .into_iter()
+        .filter(|r| !record_path(&runs_dir, &r.id).exists())
+        .collect();
+    if let Some(limit) = options.stop_after {
+        pending.truncate(limit);
+    }
+    let model = RobotModel::aliengo()?;
+    progress.start(pending.len());
+    prepare_beds(config, &pending, progress)?;
+    let failed = AtomicUsize::new(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.max(1))
+        .build()?;
+    let results: Vec<Result<(), StudyError>> = pool.install(|| {
+        pending
+            .par_iter()
+            .map(|run| {
+                let saved = execute(&model, config, run, options)?;
+                let failures = if saved.record.status == RunStatus::Ok {
+                    failed.load(Ordering::Relaxed)
+                } else {
+                    failed.fetch_add(1, Ordering::Relaxed) + 1
+                };
+                let json =
+                    serde_json::to_vec_pretty(&saved).map_err(|e| StudyError::Serialise {
+                        what: "a run record",
+                        message: e.to_string(),
+                    })?;
+                write_atomically(&record_path(&runs_dir, &run.id), &json)?;
+                progress.run_done(failures);
+                Ok(())
+            })
+            .collect()
+    });
+    progress.finish();
+    results.into_iter().collect::<Result<Vec<()>, _>>()?;
+    Ok(pending.len())
+}
+
+/// Granular beds are generated once per slope, before the replays that share them.
+fn prepare_beds(
+    config: &SweepConfig,
+    pending: &[PlannedRun],
+    progress: &dyn SweepProgress,
+) -> Result<(), StudyError> {
+    let mut ready: Vec<f64> = Vec::new();
+    for run in pending.iter().filter(|r| r.mode == Mode::SlideGranular) {
+        if ready.contains(&run.slope_deg) {
+            continue;
+        }
+        ready.push(run.slope_deg);
+        let spec = config
+            .granular
+            .bed
+            .bed_spec(run.slope_deg, config.gravity_mps2);
+        progress.stage(&format!(
+            "preparing the granular bed at {} deg",
+            run.slope_deg
+        ));
+        load_or_generate(&spec, &config.granular.bed.cache_dir, &mut |_| {})?;
+    }
+    Ok(())
+}
+
+fn execute(
+    model: &RobotModel,
+    config: &SweepConfig,
+    run: &PlannedRun,
+    options: &SweepOptions,
+) -> Result<SavedRun, StudyError> {
+    let scenario = Scenario::new(ScenarioConfig {
+        slope_deg: run.slope_deg,
+        gravity_mps2: config.gravity_mps2,
+        mu_s: run.mu_s,
+        seed: run.seed,
+        // Room for the settle phase, the window and the timeout's worth of slow progress.
+        ramp_length_m: (config.distance_m + 4.0).max(6.0),
+        ..ScenarioConfig::default()
+    })?;
+    let params = ControllerParams::at_speed(run.speed_mps);
+    let spec = EpisodeSpec::with_distance(run.mode, run.speed_mps, config.distance_m);
+    let record = if run.mode == Mode::SlideGranular {
+        let source = RigidSource::simulate(model, &scenario, &params, &spec)?;
+        replay_granular(model, &source, &config.granular.bed, &mut |_, _| {})?.record
+    } else {
+        let bag_path = options.out.join("logs").join(format!("{}.mcap", run.id));
+        let log = options.keep_logs.then_some(BagLog {
+            path: &bag_path,
+            every: 1,
+        });
+        run_rigid(model, &scenario, &params, &spec, log)?.record
+    };
+    Ok(SavedRun {
+        run_id: run.id.clone(),
+        repetition: run.repetition,
+        record,
+    })
+}
+
+/// The saved runs of `config` that exist in `out`, in plan order.
+pub fn load_runs(config: &SweepConfig, out: &Path) -> Result<Vec<SavedRun>, StudyError> {
+    let dir = runs_dir(out);
+    let mut runs = Vec::new();
+    for planned in plan(config) {
+        let path = record_path(&dir, &planned.id);
+        if !path.exists() {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).map_err(StudyError::io(&path))?;
+        let saved: SavedRun = serde_json::from_str(&text).map_err(|e| StudyError::Corrupt {
+            path: path.clone(),
+            what: "run record",
+            message: e.to_string(),
+        })?;
+        runs.push(saved);
+    }
+    Ok(runs)
+}
+
+/// The configuration saved in the sweep folder `dir`.
+pub fn load_config(dir: &Path) -> Result<SweepConfig, StudyError> {
+    let path = dir.join("config.toml");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        StudyError::SweepFolder(format!(
+            "{} is not a sweep folder (no readable config.toml: {e})",
+            dir.display()
+        ))
+    })?;
+    SweepConfig::from_toml(&text).map_err(|e| StudyError::Corrupt {
+        path,
+        what: "sweep configuration",
+        message: e.to_string(),
+    })
+}
