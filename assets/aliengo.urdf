@@ -48,6 +48,7 @@
     <child link="LF_hip"/>
     <axis xyz="1 0 0"/>
     <limit lower="-1.2217304763960306" upper="1.2217304763960306" effort="35.278" velocity="20"/>
+    <dynamics damping="0.275" friction="0.4" armature="0.00172"/>
   </joint>
   <link name="LF_thigh">
     <inertial>
@@ -66,6 +67,7 @@
     <child link="LF_thigh"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.0943951" upper="4.1887902" effort="35.278" velocity="20"/>
+    <dynamics damping="0.241" friction="0.335" armature="0.0139"/>
   </joint>
   <link name="LF_calf">
     <inertial>
@@ -84,6 +86,7 @@
     <child link="LF_calf"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.775073510670984" upper="-0.6457718232379019" effort="44.4" velocity="15.89"/>
+    <dynamics damping="0.302" friction="0.429" armature="0.0151"/>
   </joint>
   <link name="LF_foot">
     <inertial>
@@ -118,6 +121,7 @@
     <child link="RF_hip"/>
     <axis xyz="1 0 0"/>
     <limit lower="-1.2217304763960306" upper="1.2217304763960306" effort="35.278" velocity="20"/>
+    <dynamics damping="0.269" friction="0.425" armature="0.00267"/>
   </joint>
   <link name="RF_thigh">
     <inertial>
@@ -136,6 +140,7 @@
     <child link="RF_thigh"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.0943951" upper="4.1887902" effort="35.278" velocity="20"/>
+    <dynamics damping="0.256" friction="0.311" armature="0.0134"/>
   </joint>
   <link name="RF_calf">
     <inertial>
@@ -154,6 +159,7 @@
     <child link="RF_calf"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.775073510670984" upper="-0.6457718232379019" effort="44.4" velocity="15.89"/>
+    <dynamics damping="0.304" friction="0.312" armature="0.0152"/>
   </joint>
   <link name="RF_foot">
     <inertial>
@@ -188,6 +194,7 @@
     <child link="LH_hip"/>
     <axis xyz="1 0 0"/>
     <limit lower="-1.2217304763960306" upper="1.2217304763960306" effort="35.278" velocity="20"/>
+    <dynamics damping="0.285" friction="0.366" armature="0.0032"/>
   </joint>
   <link name="LH_thigh">
     <inertial>
@@ -206,6 +213,7 @@
     <child link="LH_thigh"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.0943951" upper="4.1887902" effort="35.278" velocity="20"/>
+    <dynamics damping="0.26" friction="0.298" armature="0.0134"/>
   </joint>
   <link name="LH_calf">
     <inertial>
@@ -224,6 +232,7 @@
     <child link="LH_calf"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.775073510670984" upper="-0.6457718232379019" effort="44.4" velocity="15.89"/>
+    <dynamics damping="0.306" friction="0.38" armature="0.0144"/>
   </joint>
   <link name="LH_foot">
     <inertial>
@@ -258,6 +267,7 @@
     <child link="RH_hip"/>
     <axis xyz="1 0 0"/>
     <limit lower="-1.2217304763960306" upper="1.2217304763960306" effort="35.278" velocity="20"/>
+    <dynamics damping="0.312" friction="0.656" armature="0.00177"/>
   </joint>
   <link name="RH_thigh">
     <inertial>
@@ -276,6 +286,7 @@
     <child link="RH_thigh"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.0943951" upper="4.1887902" effort="35.278" velocity="20"/>
+    <dynamics damping="0.269" friction="0.327" armature="0.0136"/>
   </joint>
   <link name="RH_calf">
     <inertial>
@@ -294,6 +305,7 @@
     <child link="RH_calf"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.775073510670984" upper="-0.6457718232379019" effort="44.4" velocity="15.89"/>
+    <dynamics damping="0.291" friction="0.565" armature="0.0145"/>
   </joint>
   <link name="RH_foot">
     <inertial>

@@ -1,12 +1,13 @@
 //! One whole walking run (stand-up, balance, speed ramp, one gait cycle, then the 2 m
-//! window; 20 degree lunar ramp, 0.2 m/s), the unit of work of the walking half of the
-//! sweep. Real-time factor = simulated time / wall time.
+//! window; 20 degree lunar ramp, 0.2 m/s, identified actuators), the unit of work of the
+//! walking half of the sweep, with each walker preset in the same invocation. Real-time
+//! factor = simulated time / wall time.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glissade::control::walk::WalkParams;
+use glissade::control::walk::{WalkParams, WalkPreset};
 use glissade::model::Mode;
 use glissade::model::{RobotModel, Scenario, ScenarioConfig};
 use glissade::study::episode::EpisodeSpec;
@@ -20,15 +21,24 @@ fn walk_run(c: &mut Criterion) {
         ..ScenarioConfig::default()
     })
     .expect("scenario");
-    let episode = run_walk(&model, &scenario, WalkParams::default()).expect("run");
-    let window_start = episode.log.signals.rows.first().map_or(0.0, |r| r.time);
-    println!(
-        "simulated time per run: {:.3} s; MPC over the run: {:?}",
-        window_start + episode.record.duration_s,
-        episode.record.mpc
-    );
+    for preset in WalkPreset::ALL {
+        let episode = run_walk(&model, &scenario, WalkParams::preset(preset)).expect("run");
+        let window_start = episode.log.signals.rows.first().map_or(0.0, |r| r.time);
+        println!(
+            "{preset}: simulated time per run: {:.3} s; MPC over the run: {:?}",
+            window_start + episode.record.duration_s,
+            episode.record.mpc
+        );
+    }
     let mut group = c.benchmark_group("walk_run");
     group.sample_size(10);
+    // The efficient walker, then the reference one (the default, `20deg_...`), in one
+    // invocation so that their ratio is measured on the same machine state.
+    group.bench_function("efficient_20deg_0.2mps_2m", |b| {
+        b.iter(|| {
+            run_walk(&model, &scenario, WalkParams::preset(WalkPreset::Efficient)).expect("run")
+        })
+    });
     group.bench_function("20deg_0.2mps_2m", |b| {
         b.iter(|| run_walk(&model, &scenario, WalkParams::default()).expect("run"))
     });

@@ -1,6 +1,8 @@
-//! With no contact, the work of the joint torques equals the change of the robot's kinetic
-//! plus potential energy (the joints have no damping, and the torque pair is a pure joint
-//! torque that does no work on the floating base).
+//! With no contact, the work of the motor torques equals the change of the robot's kinetic
+//! (links and geared rotors) plus potential energy, plus the heat of the joints' Coulomb
+//! friction and viscous damping (the identified actuators; the torque pair is a pure joint
+//! torque that does no work on the floating base). The friction and damping torques are the
+//! ones the observation reports.
 //!
 //! Rapier's multibody integrator is first order: at 1 kHz its energy error for these fast
 //! leg motions is several percent and halves each time the solver substeps double (README,
@@ -53,9 +55,13 @@ fn balance(model: &RobotModel, substeps: usize) -> (f64, Vec<f64>) {
                 "joint {i} near a limit"
             );
         }
-        // The exact work of a torque held constant over the step.
+        // The exact work of a torque held constant over the step: the motor's, and the
+        // (negative) work of the joint's friction and damping on it.
         work += (0..12)
-            .map(|i| o.joints.tau[i] * (o.joints.q[i] - q_before[i]))
+            .map(|i| {
+                let joint = o.joints.tau[i] + o.joints.tau_friction[i] + o.joints.tau_damping[i];
+                joint * (o.joints.q[i] - q_before[i])
+            })
             .sum::<f64>();
         q_before = o.joints.q;
         largest_work = largest_work.max(work.abs());

@@ -91,6 +91,7 @@ fn a_run_that_cannot_cover_the_distance_times_out_without_a_cot() {
         speed: 0.0,
         distance: 2.0,
         timeout: 5.0,
+        walker: None,
     };
     let episode = run_rigid(&model, &s, &params, &spec, None).expect("run");
     assert_eq!(episode.record.status, RunStatus::Timeout);

@@ -23,10 +23,12 @@ use nalgebra::Vector3;
 const SPEED: f64 = 0.25;
 
 /// Joint energy of the replay from the prescribed joint velocities and torques from the
-/// leg's own dynamics, tau = M qddot + C + G(g - a_trunk) - J^T f: unlike the Cartesian
-/// path of SPEC 6, it uses the prescribed qdot itself rather than J^-1 xdot, and it counts
-/// the trunk's acceleration on the bed (a fixed-base leg on an accelerating trunk feels
-/// gravity minus that acceleration), which the Cartesian path neglects.
+/// leg's own dynamics, tau = M qddot + C + G(g - a_trunk) - J^T f, plus the motor's share of
+/// its actuator (I_a qddot + b qdot + F_s sign qdot, as the Cartesian path charges it):
+/// unlike the Cartesian path of SPEC 6, it uses the prescribed qdot itself rather than
+/// J^-1 xdot, and it counts the trunk's acceleration on the bed (a fixed-base leg on an
+/// accelerating trunk feels gravity minus that acceleration), which the Cartesian path
+/// neglects.
 fn joint_path_energy(model: &RobotModel, signals: &Signals, samples: &[ReplaySample]) -> f64 {
     let rows = &signals.rows;
     let n = rows.len();
@@ -44,10 +46,20 @@ fn joint_path_energy(model: &RobotModel, signals: &Signals, samples: &[ReplaySam
                 let qd = Vector3::new(r.qdot[k], r.qdot[k + 1], r.qdot[k + 2]);
                 let qdd = Vector3::from_fn(|j, _| (rows[b].qdot[k + j] - rows[a].qdot[k + j]) / dt);
                 let effective_gravity = r.gravity_base - accel_trunk;
+                let actuator = Vector3::from_fn(|j, _| {
+                    let a = &model.joint_dynamics()[k + j];
+                    let sign = if qd[j].abs() > 1e-3 {
+                        qd[j].signum()
+                    } else {
+                        0.0
+                    };
+                    a.armature * qdd[j] + a.damping * qd[j] + a.friction * sign
+                });
                 let t = leg_mass_matrix(model, leg, &q) * qdd
                     + leg_coriolis_torque(model, leg, &q, &qd)
                     + leg_gravity_torque(model, leg, &q, &effective_gravity)
-                    - model.leg(leg).foot_jacobian(&q).transpose() * r.foot_force[leg.index()];
+                    - model.leg(leg).foot_jacobian(&q).transpose() * r.foot_force[leg.index()]
+                    + actuator;
                 out[k..k + 3].copy_from_slice(t.as_slice());
             }
             out

@@ -4,7 +4,7 @@
 mod common;
 
 use common::{folded_joints, run_holding, scenario};
-use glissade::model::{RobotModel, Scenario, StartState};
+use glissade::model::{ActuatorPreset, RobotModel, Scenario, StartState};
 use glissade::sim::World;
 use glissade::sim::sliding_box::SlidingBox;
 use nalgebra::Vector3;
@@ -102,11 +102,20 @@ fn along_ramp(world: &World) -> (f64, f64) {
     )
 }
 
+/// Ideal joints on purpose: the test is about the torso's static friction, and the legs'
+/// stiff hold (joint PD 300 / 8, explicit) against the identified joints' implicit Coulomb
+/// friction and damping hunts in a small limit cycle (0.1-0.4 rad/s) that jiggles the robot
+/// off its static contact (3 cm in 10 s at 20 degrees); with either loss alone it does not.
 #[test]
 fn robot_on_its_belly_sticks_from_rest_below_the_static_angle() {
     let model = RobotModel::aliengo().expect("model");
     for slope in [20.0, 25.0] {
-        let s = ramp(slope);
+        let s = scenario(|c| {
+            c.slope_deg = slope;
+            c.mu_s = MU_S;
+            c.mu_d = Some(MU_D);
+            c.actuators = ActuatorPreset::Ideal;
+        });
         let mut w = lying_robot(&model, &s, 0.0);
         run_holding(&mut w, &folded_joints(), 0.5);
         let (x0, _) = along_ramp(&w);

@@ -5,7 +5,7 @@
 use glissade::control::Controller;
 use glissade::control::slide::SlideParams;
 use glissade::model::Mode;
-use glissade::model::{Leg, LegJoint, RobotModel, Scenario, ScenarioConfig};
+use glissade::model::{ActuatorPreset, Leg, LegJoint, RobotModel, Scenario, ScenarioConfig};
 use glissade::sim::World;
 use glissade::study::rigid_run::{prepare, run_slide};
 use glissade::study::run_config::ControllerParams;
@@ -71,10 +71,14 @@ fn advances_on_its_belly_on_a_flat_ramp_and_higher_friction_costs_more() {
     );
 }
 
-#[test]
-fn a_lifted_front_foot_follows_the_generator() {
+/// The in-air tracking error of a front foot over 4 s of the gait, with `actuators`.
+fn in_air_tracking_error(actuators: ActuatorPreset) -> f64 {
     let model = RobotModel::aliengo().expect("model");
-    let scenario = flat(0.6);
+    let scenario = Scenario::new(ScenarioConfig {
+        actuators,
+        ..flat(0.6).config().clone()
+    })
+    .expect("scenario");
     let (mut controller, start) =
         prepare(&model, &scenario, &ControllerParams::default(), Mode::Slide).expect("slider");
     let mut world = World::new(&model, &scenario, &start).expect("world");
@@ -113,11 +117,24 @@ fn a_lifted_front_foot_follows_the_generator() {
             samples += 1;
         }
     }
-    println!("largest tracking error in the air {largest_error:.4} m over {samples} samples");
-    assert!(samples > 500, "only {samples} in-air samples");
-    assert!(
-        largest_error < 0.01,
-        "in-air tracking error {largest_error} m exceeds 1 cm"
+    println!(
+        "{actuators} joints: largest tracking error in the air {largest_error:.4} m over {samples} samples"
     );
+    assert!(samples > 500, "only {samples} in-air samples");
     assert_eq!(controller.slide().expect("slider").unreachable_samples(), 0);
+    largest_error
+}
+
+#[test]
+fn a_lifted_front_foot_follows_the_generator() {
+    let ideal = in_air_tracking_error(ActuatorPreset::Ideal);
+    assert!(ideal < 0.01, "in-air tracking error {ideal} m exceeds 1 cm");
+    // The joint impedance (K = 60 N m/rad) holds a foot only to its friction dead band,
+    // F_s / K = 7 mrad per joint, about 4 mm of foot per joint on a 0.5 m leg: the identified
+    // joints may lag up to 1 cm more.
+    let identified = in_air_tracking_error(ActuatorPreset::Identified);
+    assert!(
+        identified < 0.02,
+        "in-air tracking error {identified} m exceeds 2 cm"
+    );
 }

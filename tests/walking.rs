@@ -1,11 +1,12 @@
-//! The MPC walker in closed loop on the real physics: 20 s of trotting downhill at 0.1 and
-//! 0.3 m/s on 0, 20 and 35 degree lunar ramps (foot friction 1.0) without falling, at the
-//! commanded speed, straight, with the trunk parallel to the ramp.
+//! The MPC walker in closed loop on the real physics, both presets (reference and
+//! efficient) on the identified actuators: 20 s of trotting downhill at 0.1 and 0.3 m/s on
+//! 0, 20 and 35 degree lunar ramps (foot friction 1.0) without falling, at the commanded
+//! speed, straight, with the trunk parallel to the ramp.
 
 use glissade::control::Controller;
 use glissade::control::slide::SlideController;
 use glissade::control::switch::{ControllerSwitch, LocomotionMode};
-use glissade::control::walk::{WalkController, WalkParams};
+use glissade::control::walk::{WalkController, WalkPreset};
 use glissade::model::Mode;
 use glissade::model::{RobotModel, Scenario, ScenarioConfig};
 use glissade::sim::World;
@@ -25,25 +26,20 @@ fn ramp(slope_deg: f64) -> Scenario {
     .expect("valid")
 }
 
-fn walk_for_twenty_seconds(slope_deg: f64, speed: f64) {
+fn walk_for_twenty_seconds(preset: WalkPreset, slope_deg: f64, speed: f64) {
     let model = RobotModel::aliengo().expect("model");
-    let params = ControllerParams {
-        walk: WalkParams {
-            speed_mps: speed,
-            ..WalkParams::default()
-        },
-        ..ControllerParams::default()
-    };
+    let params = ControllerParams::with_walker(preset, speed);
     // No distance goal: the window runs its full 20 s.
     let spec = EpisodeSpec {
         mode: Mode::Walk,
         speed,
         distance: f64::INFINITY,
         timeout: 20.0,
+        walker: Some(preset),
     };
     let episode = run_rigid(&model, &ramp(slope_deg), &params, &spec, None).expect("run");
     let r = &episode.record;
-    let label = format!("{slope_deg} deg, {speed} m/s");
+    let label = format!("{preset} walker, {slope_deg} deg, {speed} m/s");
     assert_eq!(r.status, RunStatus::Timeout, "{label}: {r:?}");
     assert!(
         (r.duration_s - 20.0).abs() < 0.01,
@@ -81,21 +77,39 @@ fn walk_for_twenty_seconds(slope_deg: f64, speed: f64) {
 }
 
 #[test]
-fn walks_on_level_ground() {
-    walk_for_twenty_seconds(0.0, 0.1);
-    walk_for_twenty_seconds(0.0, 0.3);
+fn the_reference_walker_walks_on_level_ground() {
+    walk_for_twenty_seconds(WalkPreset::Reference, 0.0, 0.1);
+    walk_for_twenty_seconds(WalkPreset::Reference, 0.0, 0.3);
 }
 
 #[test]
-fn walks_down_twenty_degrees() {
-    walk_for_twenty_seconds(20.0, 0.1);
-    walk_for_twenty_seconds(20.0, 0.3);
+fn the_reference_walker_walks_down_twenty_degrees() {
+    walk_for_twenty_seconds(WalkPreset::Reference, 20.0, 0.1);
+    walk_for_twenty_seconds(WalkPreset::Reference, 20.0, 0.3);
 }
 
 #[test]
-fn walks_down_thirty_five_degrees() {
-    walk_for_twenty_seconds(35.0, 0.1);
-    walk_for_twenty_seconds(35.0, 0.3);
+fn the_reference_walker_walks_down_thirty_five_degrees() {
+    walk_for_twenty_seconds(WalkPreset::Reference, 35.0, 0.1);
+    walk_for_twenty_seconds(WalkPreset::Reference, 35.0, 0.3);
+}
+
+#[test]
+fn the_efficient_walker_walks_on_level_ground() {
+    walk_for_twenty_seconds(WalkPreset::Efficient, 0.0, 0.1);
+    walk_for_twenty_seconds(WalkPreset::Efficient, 0.0, 0.3);
+}
+
+#[test]
+fn the_efficient_walker_walks_down_twenty_degrees() {
+    walk_for_twenty_seconds(WalkPreset::Efficient, 20.0, 0.1);
+    walk_for_twenty_seconds(WalkPreset::Efficient, 20.0, 0.3);
+}
+
+#[test]
+fn the_efficient_walker_walks_down_thirty_five_degrees() {
+    walk_for_twenty_seconds(WalkPreset::Efficient, 35.0, 0.1);
+    walk_for_twenty_seconds(WalkPreset::Efficient, 35.0, 0.3);
 }
 
 #[test]

@@ -12,6 +12,8 @@ the first argument. What this script changes, and why:
   the hip flexion joint, `continuous` upstream, becomes `revolute` with the hardware range
   -120 deg .. +240 deg quoted by the upstream xacro;
 * collision shapes are primitives without rotations (boxes written in the link frame);
+* every actuated joint gets the joint losses identified on the real robot (armature,
+  viscous damping, Coulomb friction) in `<dynamics damping friction armature>`;
 * the belly shell is added: a fixed child of the trunk, a smooth convex hull (flat bottom,
   elliptical rounded sides, nose and tail), 0.6 kg spread over its surface.
 
@@ -21,6 +23,18 @@ Only the standard library is used. Run: python3 assets/tools/make_aliengo.py REF
 import math
 import sys
 import xml.etree.ElementTree as ET
+
+# Joint losses identified on the real Aliengo (iit-DLSLab simple-robot-identification-isaaclab,
+# robot_model/aliengo/isaaclab_identified_parameters.py; shared/notes/actuators.md), rounded to
+# three figures: per joint (armature kg m^2, viscous damping N m s/rad, Coulomb friction N m),
+# in leg order LF, RF, LH, RH. URDF's <dynamics> carries damping and friction; `armature` is
+# glissade's extra attribute on the same element (MuJoCo's name for reflected rotor inertia).
+LEGS_ORDER = ["LF", "RF", "LH", "RH"]
+IDENTIFIED = {
+    "HAA": [(0.00172, 0.275, 0.400), (0.00267, 0.269, 0.425), (0.00320, 0.285, 0.366), (0.00177, 0.312, 0.656)],
+    "HFE": [(0.0139, 0.241, 0.335), (0.0134, 0.256, 0.311), (0.0134, 0.260, 0.298), (0.0136, 0.269, 0.327)],
+    "KFE": [(0.0151, 0.302, 0.429), (0.0152, 0.304, 0.312), (0.0144, 0.306, 0.380), (0.0145, 0.291, 0.565)],
+}
 
 UPSTREAM_LEGS = {"FL": "LF", "FR": "RF", "RL": "LH", "RR": "RH"}
 JOINT_SUFFIX = {"hip": "HAA", "thigh": "HFE", "calf": "KFE"}
@@ -241,6 +255,10 @@ def main(reference, out_dir):
             out.append(
                 f'    <limit lower="{lower}" upper="{upper}" effort="{limit.get("effort")}" '
                 f'velocity="{limit.get("velocity")}"/>\n'
+            )
+            armature, damping, friction = IDENTIFIED[JOINT_SUFFIX[part]][LEGS_ORDER.index(leg)]
+            out.append(
+                f'    <dynamics damping="{damping}" friction="{friction}" armature="{armature}"/>\n'
             )
             out.append("  </joint>\n")
             parent = f"{leg}_{part}"

@@ -5,9 +5,48 @@
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use glissade_study::control::walk::WalkPreset;
 use glissade_study::granular_run::GranularOptions;
-use glissade_study::model::Mode;
 use glissade_study::model::scenario::LUNAR_GRAVITY;
+use glissade_study::model::{ActuatorPreset, Mode};
+
+/// The joint actuator presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ActuatorArg {
+    /// The robot description's armature, damping and Coulomb friction (identified on the real
+    /// Aliengo).
+    Identified,
+    /// Ideal joints: no rotor inertia, damping or friction.
+    Ideal,
+}
+
+impl From<ActuatorArg> for ActuatorPreset {
+    fn from(a: ActuatorArg) -> Self {
+        match a {
+            ActuatorArg::Identified => ActuatorPreset::Identified,
+            ActuatorArg::Ideal => ActuatorPreset::Ideal,
+        }
+    }
+}
+
+/// The walker presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum WalkerArg {
+    /// The study's torque layer (Quadruped-PyMPC: Cartesian swing impedance, damping
+    /// compensation, MPC at 100 Hz).
+    Reference,
+    /// glissade's lighter walker (joint-PD swing, MPC at 50 Hz).
+    Efficient,
+}
+
+impl From<WalkerArg> for WalkPreset {
+    fn from(w: WalkerArg) -> Self {
+        match w {
+            WalkerArg::Reference => WalkPreset::Reference,
+            WalkerArg::Efficient => WalkPreset::Efficient,
+        }
+    }
+}
 
 /// The modes `glissade run` can simulate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -160,6 +199,9 @@ pub struct SweepArgs {
     /// Stop after this many new runs (a staged sweep; continue with --resume).
     #[arg(long)]
     pub stop_after: Option<usize>,
+    /// Joint actuators of every run (overrides the configuration's `actuators`).
+    #[arg(long, value_enum)]
+    pub actuators: Option<ActuatorArg>,
 }
 
 /// Arguments of `glissade cot`.
@@ -174,6 +216,9 @@ pub struct CotArgs {
     /// Time window T0:T1 in seconds (default: the whole table).
     #[arg(long, value_parser = parse_window)]
     pub window: Option<(f64, f64)>,
+    /// Joint actuators the Cartesian path charges the motors for (the run's own preset).
+    #[arg(long, value_enum, default_value_t = ActuatorArg::Identified)]
+    pub actuators: ActuatorArg,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -216,6 +261,12 @@ pub struct RunArgs {
     /// Seed of the run's perturbation.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Joint actuators.
+    #[arg(long, value_enum, default_value_t = ActuatorArg::Identified)]
+    pub actuators: ActuatorArg,
+    /// Walker preset (walking runs).
+    #[arg(long, value_enum, default_value_t = WalkerArg::Reference)]
+    pub walker: WalkerArg,
     /// Write the measured window's signal table here (.csv or .parquet).
     #[arg(long)]
     pub signals: Option<std::path::PathBuf>,

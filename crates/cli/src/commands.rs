@@ -108,6 +108,7 @@ fn cot(args: &CotArgs) -> anyhow::Result<()> {
         Signals::read(&args.file)?
     };
     let result = if args.cartesian {
+        let model = model.with_actuators(args.actuators.into());
         cartesian_cot(&model, &signals, args.window)?
     } else {
         joint_cot(&signals, args.window)?
@@ -131,6 +132,9 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     }
     if args.no_granular {
         config.granular.enabled = false;
+    }
+    if let Some(actuators) = args.actuators {
+        config.actuators = actuators.into();
     }
     config.validate()?;
     let jobs = args
@@ -216,10 +220,11 @@ fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
         gravity_mps2: args.gravity,
         mu_s: args.mu_s,
         seed: args.seed,
+        actuators: args.actuators.into(),
         ..ScenarioConfig::default()
     })?;
     let model = builtin_model()?;
-    let params = ControllerParams::at_speed(args.speed);
+    let params = ControllerParams::with_walker(args.walker.into(), args.speed);
     let spec = EpisodeSpec::new(args.mode.into(), args.speed);
     let log = args.log.as_deref().map(|path| BagLog {
         path,

@@ -46,6 +46,16 @@ fn print_table(r: &RunRecord) {
         ("duration", format!("{:.3} s", r.duration_s)),
         ("mean speed", format!("{:.4} m/s", r.mean_speed_mps)),
         ("CoT", cot),
+        (
+            "joint losses",
+            match (r.friction_heat_j, r.damping_heat_j) {
+                (Some(f), Some(d)) => format!(
+                    "friction {f:.4} J, damping {d:.4} J ({:.1} % of the energy)",
+                    100.0 * (f + d) / r.energy_j.max(1e-12)
+                ),
+                _ => "-".to_string(),
+            },
+        ),
         ("status", r.status.label().to_string()),
     ];
     for (name, value) in rows {

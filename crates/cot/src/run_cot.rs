@@ -24,6 +24,11 @@ pub struct RunCot {
     pub duration_s: f64,
     /// E / (m g d); `None` when the distance is not positive.
     pub cot: Option<f64>,
+    /// The part of E the joints' Coulomb friction turned into heat, J (`None` when the table
+    /// has no joint-loss columns).
+    pub friction_heat_j: Option<f64>,
+    /// The part of E the joints' viscous damping turned into heat, J.
+    pub damping_heat_j: Option<f64>,
 }
 
 fn window_rows(signals: &Signals, window: Option<(f64, f64)>) -> Result<&[SignalRow], TableError> {
@@ -65,6 +70,8 @@ fn result(signals: &Signals, rows: &[SignalRow], energy: f64) -> RunCot {
         distance_m: distance,
         duration_s: last.time - first.time,
         cot,
+        friction_heat_j: None,
+        damping_heat_j: None,
     }
 }
 
@@ -94,13 +101,26 @@ pub fn joint_cot(signals: &Signals, window: Option<(f64, f64)>) -> Result<RunCot
         .ok_or(TableError::NoMotorTorque)?;
     let qdot: Vec<[f64; NUM_JOINTS]> = rows.iter().map(|r| r.qdot).collect();
     let energy = joint_energy(&time, &tau, &qdot).map_err(energy_error)?;
-    Ok(result(signals, rows, energy))
+    let heat = |torque: Option<Vec<[f64; NUM_JOINTS]>>| -> Result<Option<f64>, TableError> {
+        torque
+            .map(|t| joint_energy(&time, &t, &qdot).map_err(energy_error))
+            .transpose()
+    };
+    let friction = heat(rows.iter().map(|r| r.tau_friction).collect())?;
+    let damping = heat(rows.iter().map(|r| r.tau_damping).collect())?;
+    Ok(RunCot {
+        friction_heat_j: friction,
+        damping_heat_j: damping,
+        ..result(signals, rows, energy)
+    })
 }
 
 /// Joint torques and velocities rebuilt from the Cartesian signals of `rows`:
-/// `qdot = J^-1 xdot_f`, `tau = J^T F_f + tau_free` with `F_f = -f` the force the foot
-/// applies to the ground and `tau_free = M(q) qddot + g(q)` (qddot by central differences of
-/// the rebuilt qdot).
+/// `qdot = J^-1 xdot_f`, `tau = J^T F_f + tau_free + tau_losses` with `F_f = -f` the force
+/// the foot applies to the ground, `tau_free = M(q) qddot + C + g(q)` (qddot by central
+/// differences of the rebuilt qdot) and the motor's share of its own actuator
+/// `tau_losses = I_a qddot + b qdot + F_s sign(qdot)` with the model's joint figures (zero
+/// for ideal joints; the sign is 0 below 1e-3 rad/s, where the joint sticks).
 pub fn reconstruct(
     model: &RobotModel,
     rows: &[SignalRow],
@@ -145,7 +165,16 @@ pub fn reconstruct(
                 let free = leg_mass_matrix(model, leg, &q) * qddot
                     + leg_coriolis_torque(model, leg, &q, &qd)
                     + leg_gravity_torque(model, leg, &q, &r.gravity_base);
-                out[k..k + 3].copy_from_slice((contact + free).as_slice());
+                let losses = Vector3::from_fn(|j, _| {
+                    let a = &model.joint_dynamics()[k + j];
+                    let sign = if qd[j].abs() > STICKING_SPEED {
+                        qd[j].signum()
+                    } else {
+                        0.0
+                    };
+                    a.armature * qddot[j] + a.damping * qd[j] + a.friction * sign
+                });
+                out[k..k + 3].copy_from_slice((contact + free + losses).as_slice());
             }
             out
         })
@@ -153,7 +182,11 @@ pub fn reconstruct(
     (tau, qdot)
 }
 
-/// CoT from the Cartesian signals (the granular-replay path).
+/// Below this joint speed a joint with Coulomb friction counts as sticking, rad/s.
+const STICKING_SPEED: f64 = 1e-3;
+
+/// CoT from the Cartesian signals (the granular-replay path), with the joint losses of
+/// `model`'s actuators in the breakdown.
 pub fn cartesian_cot(
     model: &RobotModel,
     signals: &Signals,
@@ -163,7 +196,25 @@ pub fn cartesian_cot(
     let (tau, qdot) = reconstruct(model, rows);
     let time: Vec<f64> = rows.iter().map(|r| r.time).collect();
     let energy = joint_energy(&time, &tau, &qdot).map_err(energy_error)?;
-    Ok(result(signals, rows, energy))
+    let dynamics = model.joint_dynamics();
+    let loss = |torque: &dyn Fn(usize, f64) -> f64| -> Vec<[f64; NUM_JOINTS]> {
+        qdot.iter()
+            .map(|w| std::array::from_fn(|i| torque(i, w[i])))
+            .collect()
+    };
+    let friction = loss(&|i, w| {
+        if w.abs() > STICKING_SPEED {
+            dynamics[i].friction * w.signum()
+        } else {
+            0.0
+        }
+    });
+    let damping = loss(&|i, w| dynamics[i].damping * w);
+    Ok(RunCot {
+        friction_heat_j: Some(joint_energy(&time, &friction, &qdot).map_err(energy_error)?),
+        damping_heat_j: Some(joint_energy(&time, &damping, &qdot).map_err(energy_error)?),
+        ..result(signals, rows, energy)
+    })
 }
 
 #[cfg(test)]
@@ -175,8 +226,11 @@ mod tests {
     #[test]
     fn cartesian_reconstruction_recovers_the_joint_torques_and_velocities() {
         // Random leg states; the Cartesian signals are made from known joint signals, with
-        // qddot = 0 (constant joint velocity), so tau_free is the Coriolis plus gravity torque.
-        let model = RobotModel::aliengo().expect("model");
+        // qddot = 0 (constant joint velocity), so tau_free is the Coriolis plus gravity torque;
+        // ideal joints, so no actuator losses.
+        let model = RobotModel::aliengo()
+            .expect("model")
+            .with_actuators(glissade_model::ActuatorPreset::Ideal);
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let gravity = Vector3::new(0.4, 0.1, -1.5);
         let mut rows = Vec::new();

@@ -31,6 +31,10 @@ pub struct SignalRow {
     /// Torques the motors delivered, N m; `None` where the joints had no motor (a granular
     /// replay prescribes them: its torques exist only as the Cartesian reconstruction).
     pub tau: Option<[f64; NUM_JOINTS]>,
+    /// Torque of each joint's Coulomb friction on it, N m (`None` where not measured).
+    pub tau_friction: Option<[f64; NUM_JOINTS]>,
+    /// Torque of each joint's viscous damping on it, N m (`None` where not measured).
+    pub tau_damping: Option<[f64; NUM_JOINTS]>,
     /// Ground force on each foot, trunk frame, N.
     pub foot_force: [Vector3<f64>; 4],
     /// Foot velocity relative to the trunk, trunk frame, m/s.
@@ -85,6 +89,28 @@ pub fn column_names() -> Vec<String> {
     names
 }
 
+/// Names of the joint-loss columns, written after [`column_names`]: the friction torque
+/// `taufric_<j>_Nm` and the damping torque `taudamp_<j>_Nm` of every joint. They are
+/// optional on reading (a table without them, or with them empty, has no loss breakdown).
+pub fn loss_column_names() -> Vec<String> {
+    let joints = joint_names();
+    let mut names: Vec<String> = joints.iter().map(|j| format!("taufric_{j}_Nm")).collect();
+    names.extend(joints.iter().map(|j| format!("taudamp_{j}_Nm")));
+    names
+}
+
+fn loss_values(row: &SignalRow) -> Vec<Option<f64>> {
+    let group = |g: Option<[f64; NUM_JOINTS]>| -> Vec<Option<f64>> {
+        match g {
+            Some(values) => values.into_iter().map(Some).collect(),
+            None => vec![None; NUM_JOINTS],
+        }
+    };
+    let mut v = group(row.tau_friction);
+    v.extend(group(row.tau_damping));
+    v
+}
+
 /// Index of the first torque column in [`column_names`].
 const TAU_COLUMN: usize = 1 + 2 * NUM_JOINTS;
 
@@ -112,11 +138,16 @@ fn row_values(row: &SignalRow, mass: f64, gravity: f64) -> Vec<Option<f64>> {
 impl Signals {
     /// The table as a polars DataFrame.
     pub fn to_frame(&self) -> Result<DataFrame, TableError> {
-        let names = column_names();
+        let mut names = column_names();
+        names.extend(loss_column_names());
         let values: Vec<Vec<Option<f64>>> = self
             .rows
             .iter()
-            .map(|r| row_values(r, self.mass, self.gravity))
+            .map(|r| {
+                let mut v = row_values(r, self.mass, self.gravity);
+                v.extend(loss_values(r));
+                v
+            })
             .collect();
         let columns: Vec<Column> = names
             .iter()
@@ -156,6 +187,7 @@ impl Signals {
                 columns.push(float_column(frame, name)?);
             }
         }
+        let losses = read_losses(frame)?;
         let time = &columns[0];
         for row in 1..time.len() {
             if time[row] <= time[row - 1] {
@@ -176,6 +208,12 @@ impl Signals {
                     q: j(1),
                     qdot: j(1 + NUM_JOINTS),
                     tau: has_torque.then(|| j(TAU_COLUMN)),
+                    tau_friction: losses
+                        .as_ref()
+                        .map(|(f, _)| std::array::from_fn(|i| f[i][r])),
+                    tau_damping: losses
+                        .as_ref()
+                        .map(|(_, d)| std::array::from_fn(|i| d[i][r])),
                     foot_force: std::array::from_fn(|i| v(force0 + 3 * i)),
                     foot_velocity: std::array::from_fn(|i| v(vel0 + 3 * i)),
                     gravity_base: v(grav0),
@@ -201,6 +239,26 @@ impl Signals {
     pub fn read(path: &Path) -> Result<Self, TableError> {
         Self::from_frame(&read_frame(path)?)
     }
+}
+
+/// The friction and damping torque columns, when the table has them (absent or all
+/// null: none).
+type LossColumns = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+
+fn read_losses(frame: &DataFrame) -> Result<Option<LossColumns>, TableError> {
+    let names = loss_column_names();
+    let absent = names
+        .iter()
+        .all(|n| frame.column(n).is_err() || column_is_null(frame, n));
+    if absent {
+        return Ok(None);
+    }
+    let mut columns = Vec::with_capacity(names.len());
+    for name in &names {
+        columns.push(float_column(frame, name)?);
+    }
+    let damping = columns.split_off(NUM_JOINTS);
+    Ok(Some((columns, damping)))
 }
 
 /// Whether `name` is present and holds only nulls (CSV reads such a column as text or

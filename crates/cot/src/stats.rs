@@ -2,7 +2,7 @@
 //! confidence interval (Student t) of the CoT over the runs that succeeded; failed runs are
 //! counted, never averaged.
 
-use glissade_model::Mode;
+use glissade_model::{Mode, RunSetup};
 use polars::prelude::*;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
@@ -14,6 +14,8 @@ use crate::table_error::TableError;
 pub struct RunOutcome {
     /// Mode.
     pub mode: Mode,
+    /// Walker preset and actuators.
+    pub setup: RunSetup,
     /// Ramp inclination, degrees.
     pub slope_deg: f64,
     /// Commanded speed, m/s.
@@ -24,11 +26,13 @@ pub struct RunOutcome {
     pub cot: Option<f64>,
 }
 
-/// Statistics of one condition (mode, slope, speed, mu_s).
+/// Statistics of one condition (mode, setup, slope, speed, mu_s).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ConditionStats {
     /// Mode.
     pub mode: Mode,
+    /// Walker preset and actuators.
+    pub setup: RunSetup,
     /// Slope, degrees.
     pub slope_deg: f64,
     /// Speed, m/s.
@@ -58,6 +62,7 @@ pub fn condition_stats(runs: &[RunOutcome]) -> Vec<ConditionStats> {
     for run in runs {
         let found = out.iter_mut().find(|c| {
             c.mode == run.mode
+                && c.setup == run.setup
                 && c.slope_deg == run.slope_deg
                 && c.speed_mps == run.speed_mps
                 && c.mu_s == run.mu_s
@@ -67,6 +72,7 @@ pub fn condition_stats(runs: &[RunOutcome]) -> Vec<ConditionStats> {
             None => {
                 out.push(ConditionStats {
                     mode: run.mode,
+                    setup: run.setup,
                     slope_deg: run.slope_deg,
                     speed_mps: run.speed_mps,
                     mu_s: run.mu_s,
@@ -127,6 +133,20 @@ pub fn stats_frame(stats: &[ConditionStats]) -> Result<DataFrame, TableError> {
             stats.iter().map(|c| c.mode.label()).collect::<Vec<_>>(),
         ),
         Column::new(
+            "walker".into(),
+            stats
+                .iter()
+                .map(|c| c.setup.walker.map(|w| w.label()))
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "actuators".into(),
+            stats
+                .iter()
+                .map(|c| c.setup.actuators.label())
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
             "slope_deg".into(),
             stats.iter().map(|c| c.slope_deg).collect::<Vec<_>>(),
         ),
@@ -164,6 +184,7 @@ mod tests {
     fn run(mode: Mode, slope: f64, cot: Option<f64>) -> RunOutcome {
         RunOutcome {
             mode,
+            setup: RunSetup::default(),
             slope_deg: slope,
             speed_mps: 0.2,
             mu_s: 0.6,

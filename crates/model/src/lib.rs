@@ -13,6 +13,7 @@
 //! This crate never names a physics engine: a controller that depends on it alone cannot
 //! reach the simulator.
 
+pub mod actuators;
 pub mod composite;
 pub mod kinematics;
 pub mod leg;
@@ -26,9 +27,10 @@ pub mod scenario;
 pub mod start_state;
 mod urdf_reading;
 
+pub use actuators::{ActuatorPreset, JointDynamics};
 pub use kinematics::{LegGeometry, Unreachable};
 pub use leg::{Leg, LegJoint, NUM_JOINTS, joint_name};
-pub use mode::Mode;
+pub use mode::{Mode, RunSetup, WalkPreset};
 pub use model_error::ModelError;
 pub use observation::{BaseState, Contact, Imu, JointState, JointTorques, Observation};
 pub use ramp::Ramp;

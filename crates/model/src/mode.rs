@@ -1,6 +1,9 @@
-//! The locomotion mode of a run, one closed set used by every table, figure and record.
+//! The locomotion mode of a run, the walker preset and the run's setup: closed sets used by
+//! every table, figure and record.
 
 use serde::{Deserialize, Serialize};
+
+use crate::actuators::ActuatorPreset;
 
 /// Locomotion mode of a run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -37,6 +40,66 @@ impl Mode {
 impl std::fmt::Display for Mode {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.label())
+    }
+}
+
+/// The walker presets.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WalkPreset {
+    /// The study's own torque layer and rates (Quadruped-PyMPC): Cartesian swing impedance
+    /// with feedback linearisation, damping compensation, MPC 12 x 0.02 s at 100 Hz,
+    /// torques clipped to 0.9 of the effort limit. The protocol's default.
+    #[default]
+    Reference,
+    /// glissade's lighter walker: joint-PD swing, MPC 10 x 0.05 s at 50 Hz, no damping
+    /// compensation.
+    Efficient,
+}
+
+impl WalkPreset {
+    /// Both presets.
+    pub const ALL: [WalkPreset; 2] = [WalkPreset::Reference, WalkPreset::Efficient];
+
+    /// The preset's name in tables and on the command line.
+    pub fn label(self) -> &'static str {
+        match self {
+            WalkPreset::Reference => "reference",
+            WalkPreset::Efficient => "efficient",
+        }
+    }
+}
+
+impl std::fmt::Display for WalkPreset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+/// How a run was set up besides its physical conditions: the walker preset (walking runs
+/// only) and the joint actuators.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct RunSetup {
+    /// The walker preset; `None` for runs without a walker (sliding, replays).
+    #[serde(default)]
+    pub walker: Option<WalkPreset>,
+    /// The joint actuators (records written before the field existed ran ideal joints).
+    #[serde(default = "ideal")]
+    pub actuators: ActuatorPreset,
+}
+
+fn ideal() -> ActuatorPreset {
+    ActuatorPreset::Ideal
+}
+
+impl RunSetup {
+    /// The setup's name in tables: `reference / identified`, or `identified` without a
+    /// walker.
+    pub fn label(&self) -> String {
+        match self.walker {
+            Some(w) => format!("{} / {}", w.label(), self.actuators.label()),
+            None => self.actuators.label().to_string(),
+        }
     }
 }
 

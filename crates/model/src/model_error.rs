@@ -13,6 +13,20 @@ pub enum ModelError {
         /// What the operating system said.
         source: std::io::Error,
     },
+    /// A joint's actuator figures (`<dynamics damping friction armature>`) are unusable.
+    #[error(
+        "joint `{joint}`: <dynamics {attribute}=\"{value}\"> is invalid; allowed: a finite value >= 0 ({unit})"
+    )]
+    BadDynamics {
+        /// The joint.
+        joint: String,
+        /// The attribute (`damping`, `friction` or `armature`).
+        attribute: &'static str,
+        /// Its value in the file.
+        value: String,
+        /// Its unit.
+        unit: &'static str,
+    },
     /// The text is not URDF that urdf-rs can parse.
     #[error("robot description is not valid URDF: {0}")]
     Parse(String),

@@ -19,8 +19,16 @@ pub struct JointState {
     pub q: [f64; NUM_JOINTS],
     /// Joint velocities, rad/s.
     pub qdot: [f64; NUM_JOINTS],
-    /// Torque applied during the step that just ended, after the effort limit, N m.
+    /// Torque the motor applied during the step that just ended, after the effort limit,
+    /// N m (what the CoT counts).
     pub tau: [f64; NUM_JOINTS],
+    /// Torque of the joint's Coulomb friction on it during the step, N m: `-F_s sign(qdot)`
+    /// while it slips; while it sticks (|qdot| < 1e-3 rad/s) the engine does not
+    /// report the holding torque, and this is the estimate `-clamp(tau, -F_s, F_s)` (it does
+    /// no work either way).
+    pub tau_friction: [f64; NUM_JOINTS],
+    /// Torque of the joint's viscous damping on it, `-b qdot`, N m.
+    pub tau_damping: [f64; NUM_JOINTS],
 }
 
 /// An inertial measurement unit at the trunk origin.

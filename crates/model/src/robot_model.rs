@@ -7,10 +7,11 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::actuators::{ActuatorPreset, JointDynamics};
 use crate::kinematics::LegGeometry;
 use crate::leg::{Leg, LegJoint, NUM_JOINTS};
 use crate::model_error::ModelError;
-use crate::urdf_reading::{check_root, read_leg, read_shell, validate_links};
+use crate::urdf_reading::{check_root, read_joint_dynamics, read_leg, read_shell, validate_links};
 
 /// Name of the root link (the floating base).
 pub const TRUNK_LINK: &str = "trunk";
@@ -40,6 +41,7 @@ pub struct RobotModel {
     legs: [LegGeometry; 4],
     effort_limits: [f64; NUM_JOINTS],
     velocity_limits: [f64; NUM_JOINTS],
+    joint_dynamics: [JointDynamics; NUM_JOINTS],
     links: Vec<LinkInertia>,
     foot_radius: f64,
     shell_origin: Vector3<f64>,
@@ -96,6 +98,7 @@ impl RobotModel {
             foot_radius = Some(radius);
             legs.push(geometry);
         }
+        let joint_dynamics = read_joint_dynamics(&description, text)?;
         let (shell_origin, shell_points) = read_shell(&mut description, &read_mesh)?;
         let legs: [LegGeometry; 4] = legs
             .try_into()
@@ -105,6 +108,7 @@ impl RobotModel {
             legs,
             effort_limits,
             velocity_limits,
+            joint_dynamics,
             links,
             foot_radius: foot_radius.unwrap_or_default(),
             shell_origin,
@@ -137,6 +141,27 @@ impl RobotModel {
     pub fn position_limits(&self, index: usize) -> (f64, f64) {
         let leg = &self.legs[index / 3];
         (leg.lower[index % 3], leg.upper[index % 3])
+    }
+
+    /// The actuator figures of every joint, canonical order.
+    pub fn joint_dynamics(&self) -> &[JointDynamics; NUM_JOINTS] {
+        &self.joint_dynamics
+    }
+
+    /// The actuator figures of every joint under `preset`.
+    pub fn actuator_dynamics(&self, preset: ActuatorPreset) -> [JointDynamics; NUM_JOINTS] {
+        match preset {
+            ActuatorPreset::Identified => self.joint_dynamics,
+            ActuatorPreset::Ideal => [JointDynamics::IDEAL; NUM_JOINTS],
+        }
+    }
+
+    /// This model with the actuators of `preset`: the description's figures
+    /// (`Identified`), or every joint ideal.
+    pub fn with_actuators(&self, preset: ActuatorPreset) -> Self {
+        let mut model = self.clone();
+        model.joint_dynamics = self.actuator_dynamics(preset);
+        model
     }
 
     /// Mass properties of every link.

@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::actuators::ActuatorPreset;
+
 /// Lunar surface gravity, m/s^2.
 pub const LUNAR_GRAVITY: f64 = 1.625;
 /// Ratio of dynamic to static torso friction used when `mu_d` is not given.
@@ -37,6 +39,9 @@ pub struct ScenarioConfig {
     pub substeps: usize,
     /// Seed of every random draw of the run.
     pub seed: u64,
+    /// Joint actuators (default `identified`: the robot description's armature, damping and
+    /// Coulomb friction; `ideal`: all zero).
+    pub actuators: ActuatorPreset,
 }
 
 impl Default for ScenarioConfig {
@@ -52,6 +57,7 @@ impl Default for ScenarioConfig {
             time_step_s: 1e-3,
             substeps: 2,
             seed: 0,
+            actuators: ActuatorPreset::Identified,
         }
     }
 }
@@ -192,6 +198,12 @@ impl Scenario {
     pub fn time_step(&self) -> f64 {
         self.config.time_step_s
     }
+
+    /// The joint actuator preset.
+    pub fn actuators(&self) -> ActuatorPreset {
+        self.config.actuators
+    }
+
     /// The run's seed.
     pub fn seed(&self) -> u64 {
         self.config.seed

@@ -1,7 +1,7 @@
 //! The robot model: the shipped Aliengo loads with the expected figures, and broken
 //! descriptions are rejected with an error that names the offending element.
 
-use glissade_model::{Leg, LegJoint, ModelError, RobotModel};
+use glissade_model::{ActuatorPreset, JointDynamics, Leg, LegJoint, ModelError, RobotModel};
 
 const URDF: &str = include_str!("../../../assets/aliengo.urdf");
 const SHELL: &[u8] = include_bytes!("../../../assets/belly_shell.obj");
@@ -205,4 +205,64 @@ fn foot_jacobian_matches_finite_differences_on_every_leg() {
             }
         }
     }
+}
+
+#[test]
+fn shipped_aliengo_carries_the_identified_joint_losses() {
+    let model = RobotModel::aliengo().expect("model");
+    let d = model.joint_dynamics();
+    let lf_haa = d[Leg::LF.joint_index(LegJoint::Haa)];
+    assert_eq!(
+        (lf_haa.armature, lf_haa.damping, lf_haa.friction),
+        (0.00172, 0.275, 0.400)
+    );
+    let rh_haa = d[Leg::RH.joint_index(LegJoint::Haa)];
+    assert_eq!(rh_haa.friction, 0.656);
+    let lh_kfe = d[Leg::LH.joint_index(LegJoint::Kfe)];
+    assert_eq!((lh_kfe.armature, lh_kfe.damping), (0.0144, 0.306));
+    let ideal = model.with_actuators(ActuatorPreset::Ideal);
+    assert!(
+        ideal
+            .joint_dynamics()
+            .iter()
+            .all(|j| *j == JointDynamics::IDEAL)
+    );
+    assert_eq!(
+        model
+            .with_actuators(ActuatorPreset::Identified)
+            .joint_dynamics(),
+        d
+    );
+}
+
+#[test]
+fn bad_joint_losses_are_rejected_naming_the_joint() {
+    let line = r#"<dynamics damping="0.275" friction="0.4" armature="0.00172"/>"#;
+    for (bad, attribute) in [
+        (
+            r#"<dynamics damping="-0.275" friction="0.4" armature="0.00172"/>"#,
+            "damping",
+        ),
+        (
+            r#"<dynamics damping="0.275" friction="-1" armature="0.00172"/>"#,
+            "friction",
+        ),
+        (
+            r#"<dynamics damping="0.275" friction="0.4" armature="NaN"/>"#,
+            "armature",
+        ),
+        (
+            r#"<dynamics damping="0.275" friction="0.4" armature="-0.1"/>"#,
+            "armature",
+        ),
+    ] {
+        let err = expect_error(&broken(line, bad), "LF_HAA");
+        assert!(err.to_string().contains(attribute), "{err}");
+    }
+    // Absent figures are an ideal joint.
+    let model = load(&broken(line, "")).expect("no dynamics is valid");
+    assert_eq!(
+        model.joint_dynamics()[Leg::LF.joint_index(LegJoint::Haa)],
+        JointDynamics::IDEAL
+    );
 }

@@ -8,17 +8,22 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
+use crate::actuators::{apply_joint_torque, set_actuator};
 use crate::contact_forces::ground_force_on;
 use crate::convert::{quat_to_na, to_na};
 use crate::friction::GroundFriction;
 use crate::ground::RampPhysics;
 use crate::robot_assembly::{RobotHandles, insert_robot};
+use glissade_model::JointDynamics;
 use glissade_model::leg::{Leg, NUM_JOINTS};
 use glissade_model::observation::{BaseState, Contact, Imu, JointState, JointTorques, Observation};
 use glissade_model::ramp::Ramp;
 use glissade_model::robot_model::RobotModel;
 use glissade_model::scenario::Scenario;
 use glissade_model::start_state::StartState;
+
+/// Below this joint speed a joint with Coulomb friction counts as sticking, rad/s.
+const STICKING_SPEED: f64 = 1e-3;
 
 /// Why a world could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -42,6 +47,7 @@ pub struct World {
     dt: f64,
     time: f64,
     effort_limits: [f64; NUM_JOINTS],
+    actuators: [JointDynamics; NUM_JOINTS],
     applied: [f64; NUM_JOINTS],
     base_velocity_before: Vector3<f64>,
     base_acceleration: Vector3<f64>,
@@ -76,6 +82,7 @@ impl World {
             dt: scenario.time_step(),
             time: 0.0,
             effort_limits: *model.effort_limits(),
+            actuators: model.actuator_dynamics(scenario.actuators()),
             applied: [0.0; NUM_JOINTS],
             base_velocity_before: Vector3::zeros(),
             base_acceleration: Vector3::zeros(),
@@ -154,23 +161,30 @@ impl World {
         }
     }
 
-    /// Kinetic energy of the whole robot, J.
+    /// Kinetic energy of the whole robot, J: its links, plus its geared rotors
+    /// (`I_a qdot^2 / 2` per joint, the armature's share).
     pub fn kinetic_energy(&self) -> f64 {
-        self.robot
-            .bodies
-            .iter()
-            .map(|&h| {
-                let rb = &self.physics.bodies[h];
-                let (v, w) = self.link_twist(h);
-                let local = &rb.mass_properties().local_mprops;
-                let principal =
-                    quat_to_na(rb.position().rotation * local.principal_inertia_local_frame);
-                let w_principal = principal.inverse() * w;
-                let moments = to_na(local.principal_inertia());
-                let rotational: f64 = (0..3).map(|i| moments[i] * w_principal[i].powi(2)).sum();
-                0.5 * rb.mass() as f64 * v.norm_squared() + 0.5 * rotational
-            })
-            .sum()
+        let joints = self.joint_state();
+        let rotors: f64 = (0..NUM_JOINTS)
+            .map(|i| 0.5 * self.actuators[i].armature * joints.qdot[i].powi(2))
+            .sum();
+        rotors
+            + self
+                .robot
+                .bodies
+                .iter()
+                .map(|&h| {
+                    let rb = &self.physics.bodies[h];
+                    let (v, w) = self.link_twist(h);
+                    let local = &rb.mass_properties().local_mprops;
+                    let principal =
+                        quat_to_na(rb.position().rotation * local.principal_inertia_local_frame);
+                    let w_principal = principal.inverse() * w;
+                    let moments = to_na(local.principal_inertia());
+                    let rotational: f64 = (0..3).map(|i| moments[i] * w_principal[i].powi(2)).sum();
+                    0.5 * rb.mass() as f64 * v.norm_squared() + 0.5 * rotational
+                })
+                .sum::<f64>()
     }
 
     /// Gravitational potential energy of the whole robot relative to z = 0, J.
@@ -228,6 +242,7 @@ impl World {
         q: &[f64; NUM_JOINTS],
     ) {
         let joint_links = self.robot.joint_links;
+        let actuators = self.actuators;
         let mb = self.multibody_mut();
         let mut displacement = vec![0.0; mb.ndofs()];
         let root_coords = mb.root().joint().coords();
@@ -243,8 +258,15 @@ impl World {
         }
         mb.apply_displacements(&displacement);
         // The loader's default damping (0.1 N m s/rad on every angular DoF, the floating base
-        // included) is not part of the Aliengo description: its joints have zero damping.
+        // included) is not part of the Aliengo description: the base has none, and each joint
+        // gets its actuator's figures, all three implicit in rapier's multibody (armature on
+        // the mass matrix's diagonal, damping as `b dt` on it, dry friction as a bounded
+        // velocity constraint that holds the joint up to F_s: MuJoCo's `frictionloss`).
         mb.damping_mut().fill(0.0);
+        for (i, &link_id) in joint_links.iter().enumerate() {
+            let dof = mb.link(link_id).expect("joint link exists").assembly_id();
+            set_actuator(mb, dof, &actuators[i]);
+        }
         let bodies = &mut self.physics.bodies;
         let mb = self
             .physics
@@ -273,17 +295,22 @@ impl World {
             rb.reset_forces(false);
             rb.reset_torques(false);
         }
+        let Some(mb) = self
+            .physics
+            .multibody_joints
+            .get_multibody(self.robot.multibody)
+        else {
+            return;
+        };
         for i in 0..NUM_JOINTS {
-            let link_id = self.robot.joint_links[i];
-            let mb = self.multibody();
-            let link = mb.link(link_id).expect("joint link exists");
             // The URDF axis is the X axis of the joint frame attached to the child link.
-            let axis_child = link.joint().data.local_frame2.rotation * Vector::X;
-            let axis = link.local_to_world().rotation * axis_child;
-            let torque = axis * self.applied[i] as Real;
-            let (parent, child) = self.robot.joint_bodies[i];
-            self.physics.bodies[child].add_torque(torque, true);
-            self.physics.bodies[parent].add_torque(-torque, true);
+            apply_joint_torque(
+                &mut self.physics.bodies,
+                mb,
+                self.robot.joint_links[i],
+                self.robot.joint_bodies[i],
+                self.applied[i],
+            );
         }
     }
 
@@ -317,6 +344,13 @@ impl World {
             let link = mb.link(link_id).expect("joint link exists");
             state.q[i] = link.joint().coords()[3] as f64;
             state.qdot[i] = mb.joint_velocity(link)[0] as f64;
+            let actuator = &self.actuators[i];
+            state.tau_damping[i] = -actuator.damping * state.qdot[i];
+            state.tau_friction[i] = if state.qdot[i].abs() > STICKING_SPEED {
+                -actuator.friction * state.qdot[i].signum()
+            } else {
+                -self.applied[i].clamp(-actuator.friction, actuator.friction)
+            };
         }
         state
     }

@@ -6,7 +6,7 @@ use std::path::Path;
 use glissade_cot::crossing::{Crossing, SlopeSeries, Verdict, transition_angles};
 use glissade_cot::signals::write_frame;
 use glissade_cot::stats::{ConditionStats, RunOutcome, condition_stats, stats_frame};
-use glissade_model::Mode;
+use glissade_model::{Mode, RunSetup};
 use polars::prelude::*;
 
 use crate::error::StudyError;
@@ -14,9 +14,12 @@ use crate::run_record::{GranularSummary, MpcSummary, RunStatus};
 use crate::sweep::SavedRun;
 use crate::sweep::config::SweepConfig;
 
-/// Delta CoT of one (speed, mu_s) pair over the shared slopes.
+/// Delta CoT of one (speed, mu_s) pair over the shared slopes, for one walking setup (and
+/// the sliding runs on the same actuators).
 #[derive(Clone, Debug)]
 pub struct PairResult {
+    /// The walking setup (walker preset and actuators).
+    pub setup: RunSetup,
     /// Walking speed, m/s.
     pub speed_mps: f64,
     /// Sliding mu_s.
@@ -34,6 +37,8 @@ pub struct PairResult {
 /// Everything the figures and the summary need.
 #[derive(Clone, Debug)]
 pub struct Analysis {
+    /// The main walking setup (the figures show it; `summary.md` compares the others).
+    pub main_setup: RunSetup,
     /// Per-condition statistics.
     pub conditions: Vec<ConditionStats>,
     /// The comparison pairs.
@@ -77,18 +82,35 @@ pub fn runs_frame(runs: &[SavedRun]) -> Result<DataFrame, StudyError> {
                 .map(|r| r.record.conditions.mode.label())
                 .collect::<Vec<_>>(),
         ),
+        Column::new(
+            "walker".into(),
+            runs.iter()
+                .map(|r| r.record.conditions.setup.walker.map(|w| w.label()))
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "actuators".into(),
+            runs.iter()
+                .map(|r| r.record.conditions.setup.actuators.label())
+                .collect::<Vec<_>>(),
+        ),
         Column::new("slope_deg".into(), f(|r| r.record.conditions.slope_deg)),
         Column::new("speed_mps".into(), f(|r| r.record.conditions.speed_mps)),
         Column::new("mu_s".into(), f(|r| r.record.conditions.mu_s)),
         Column::new("mu_d".into(), f(|r| r.record.conditions.mu_d)),
-        Column::new("gravity_mps2".into(), f(|r| r.record.conditions.gravity_mps2)),
+        Column::new(
+            "gravity_mps2".into(),
+            f(|r| r.record.conditions.gravity_mps2),
+        ),
         Column::new(
             "repetition".into(),
             runs.iter().map(|r| r.repetition as u32).collect::<Vec<_>>(),
         ),
         Column::new(
             "seed".into(),
-            runs.iter().map(|r| r.record.conditions.seed).collect::<Vec<_>>(),
+            runs.iter()
+                .map(|r| r.record.conditions.seed)
+                .collect::<Vec<_>>(),
         ),
         Column::new("energy_j".into(), f(|r| r.record.energy_j)),
         Column::new("distance_m".into(), f(|r| r.record.distance_m)),
@@ -97,6 +119,18 @@ pub fn runs_frame(runs: &[SavedRun]) -> Result<DataFrame, StudyError> {
         Column::new(
             "cot".into(),
             runs.iter().map(|r| r.record.cot).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "friction_heat_j".into(),
+            runs.iter()
+                .map(|r| r.record.friction_heat_j)
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "damping_heat_j".into(),
+            runs.iter()
+                .map(|r| r.record.damping_heat_j)
+                .collect::<Vec<_>>(),
         ),
         Column::new(
             "status".into(),
@@ -211,14 +245,60 @@ fn half_width(
         .unwrap_or(0.0)
 }
 
-/// Statistics and transition angles of the saved runs.
-///
-/// Long on purpose: statistics, then per pair the Delta CoT series and its verdict, one procedure.
+/// Delta CoT of the pair (`v`, `mu`) for the walking setup `walk_setup`, against the
+/// sliding runs on the same actuators.
+fn pair(
+    config: &SweepConfig,
+    conditions: &[ConditionStats],
+    walk_setup: RunSetup,
+    (v, mu): (f64, f64),
+) -> PairResult {
+    let slide_setup = RunSetup {
+        walker: None,
+        actuators: walk_setup.actuators,
+    };
+    let is_walk =
+        |c: &ConditionStats| c.mode == Mode::Walk && c.setup == walk_setup && c.speed_mps == v;
+    let is_slide =
+        |c: &ConditionStats| c.mode == Mode::Slide && c.setup == slide_setup && c.mu_s == mu;
+    let walk = series(conditions, &config.walk.slopes_deg, is_walk);
+    let slide = series(conditions, &config.slide.slopes_deg, is_slide);
+    let seed = config.seed ^ ((v * 1000.0) as u64) << 16 ^ ((mu * 1000.0) as u64) << 32;
+    let verdict = transition_angles(&walk, &slide, config.comparison.bootstrap_replicates, seed);
+    let mut slopes = Vec::new();
+    let mut delta = Vec::new();
+    let mut half = Vec::new();
+    for (i, s) in walk.slopes.iter().enumerate() {
+        let Some(j) = slide.slopes.iter().position(|t| t == s) else {
+            continue;
+        };
+        if walk.samples[i].is_empty() || slide.samples[j].is_empty() {
+            continue;
+        }
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+        slopes.push(*s);
+        delta.push(mean(&slide.samples[j]) - mean(&walk.samples[i]));
+        half.push(half_width(conditions, *s, is_walk).hypot(half_width(conditions, *s, is_slide)));
+    }
+    PairResult {
+        setup: walk_setup,
+        speed_mps: v,
+        mu_s: mu,
+        slopes,
+        delta,
+        delta_half_width: half,
+        verdict,
+    }
+}
+
+/// Statistics and transition angles of the saved runs: the pairs of the main walking setup
+/// first, then those of the comparison's other setups.
 pub fn analyse(config: &SweepConfig, runs: &[SavedRun]) -> Analysis {
     let outcomes: Vec<RunOutcome> = runs
         .iter()
         .map(|r| RunOutcome {
             mode: r.record.conditions.mode,
+            setup: r.record.conditions.setup,
             slope_deg: r.record.conditions.slope_deg,
             speed_mps: r.record.conditions.speed_mps,
             mu_s: r.record.conditions.mu_s,
@@ -231,42 +311,11 @@ pub fn analyse(config: &SweepConfig, runs: &[SavedRun]) -> Analysis {
         .collect();
     let conditions = condition_stats(&outcomes);
     let mut pairs = Vec::new();
-    for &v in &config.comparison.speeds_mps {
-        for &mu in &config.comparison.mu_s {
-            let is_walk = |c: &ConditionStats| c.mode == Mode::Walk && c.speed_mps == v;
-            let is_slide = |c: &ConditionStats| c.mode == Mode::Slide && c.mu_s == mu;
-            let walk = series(&conditions, &config.walk.slopes_deg, is_walk);
-            let slide = series(&conditions, &config.slide.slopes_deg, is_slide);
-            let seed = config.seed ^ ((v * 1000.0) as u64) << 16 ^ ((mu * 1000.0) as u64) << 32;
-            let verdict =
-                transition_angles(&walk, &slide, config.comparison.bootstrap_replicates, seed);
-            let mut slopes = Vec::new();
-            let mut delta = Vec::new();
-            let mut half = Vec::new();
-            for (i, s) in walk.slopes.iter().enumerate() {
-                let Some(j) = slide.slopes.iter().position(|t| t == s) else {
-                    continue;
-                };
-                if walk.samples[i].is_empty() || slide.samples[j].is_empty() {
-                    continue;
-                }
-                let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
-                slopes.push(*s);
-                delta.push(mean(&slide.samples[j]) - mean(&walk.samples[i]));
-                half.push(half_width(&conditions, *s, is_walk).hypot(half_width(
-                    &conditions,
-                    *s,
-                    is_slide,
-                )));
+    for setup in config.walk_setups() {
+        for &v in &config.comparison.speeds_mps {
+            for &mu in &config.comparison.mu_s {
+                pairs.push(pair(config, &conditions, setup, (v, mu)));
             }
-            pairs.push(PairResult {
-                speed_mps: v,
-                mu_s: mu,
-                slopes,
-                delta,
-                delta_half_width: half,
-                verdict,
-            });
         }
     }
     let failed = runs
@@ -274,6 +323,7 @@ pub fn analyse(config: &SweepConfig, runs: &[SavedRun]) -> Analysis {
         .filter(|r| r.record.status != RunStatus::Ok)
         .count();
     Analysis {
+        main_setup: config.walk_setups()[0],
         conditions,
         pairs,
         runs: runs.len(),
@@ -283,6 +333,8 @@ pub fn analyse(config: &SweepConfig, runs: &[SavedRun]) -> Analysis {
 
 /// The crossings table: one row per transition angle, or one verdict row per pair.
 pub fn crossings_frame(pairs: &[PairResult]) -> Result<DataFrame, StudyError> {
+    let mut walker = Vec::new();
+    let mut actuators = Vec::new();
     let mut speed = Vec::new();
     let mut mu = Vec::new();
     let mut verdict = Vec::new();
@@ -303,6 +355,8 @@ pub fn crossings_frame(pairs: &[PairResult]) -> Result<DataFrame, StudyError> {
             crossings.iter().map(Some).collect()
         };
         for c in rows {
+            walker.push(p.setup.walker.map(|w| w.label()));
+            actuators.push(p.setup.actuators.label());
             speed.push(p.speed_mps);
             mu.push(p.mu_s);
             verdict.push(p.verdict.label().to_string());
@@ -320,6 +374,8 @@ pub fn crossings_frame(pairs: &[PairResult]) -> Result<DataFrame, StudyError> {
         }
     }
     DataFrame::new(vec![
+        Column::new("walker".into(), walker),
+        Column::new("actuators".into(), actuators),
         Column::new("speed_mps".into(), speed),
         Column::new("mu_s".into(), mu),
         Column::new("verdict".into(), verdict),

@@ -17,6 +17,8 @@ fn sample_of(step: &BagStep) -> RobotSample {
         q: step.q,
         qdot: step.qdot,
         tau: Some(step.tau),
+        // The bag logs the motor torque; the joint losses are in the run's own log only.
+        joint_losses: None,
         base_position: step.position,
         base_orientation: step.orientation,
         foot_force: step.foot_force,

@@ -9,7 +9,7 @@
 
 use glissade_control::Controller;
 use glissade_cot::run_cot::joint_cot;
-use glissade_model::{Mode, Observation, RobotModel, Scenario, StartState};
+use glissade_model::{Mode, Observation, RobotModel, Scenario, StartState, WalkPreset};
 use glissade_sim::World;
 use glissade_sim::bag::BagWriter;
 use glissade_sim::bag::messages::ControllerStateMsg;
@@ -37,6 +37,8 @@ pub struct EpisodeSpec {
     pub distance: f64,
     /// Simulated time allowed for the measured window, s.
     pub timeout: f64,
+    /// The walker preset (recorded; walking runs).
+    pub walker: Option<WalkPreset>,
 }
 
 impl EpisodeSpec {
@@ -58,6 +60,7 @@ impl EpisodeSpec {
             speed,
             distance,
             timeout,
+            walker: None,
         }
     }
 }
@@ -78,6 +81,7 @@ pub fn sample_of(obs: &Observation) -> RobotSample {
         q: obs.joints.q,
         qdot: obs.joints.qdot,
         tau: Some(obs.joints.tau),
+        joint_losses: Some((obs.joints.tau_friction, obs.joints.tau_damping)),
         base_position: obs.base.position,
         base_orientation: obs.base.orientation,
         foot_force: obs.feet.map(|f| f.force),
@@ -161,7 +165,7 @@ pub fn run_episode(
         }
     };
     let log = window.finish();
-    let conditions = RunConditions::of(scenario, spec.mode, spec.speed);
+    let conditions = RunConditions::of(scenario, spec.mode, spec.speed, spec.walker);
     let mut record = RunRecord::build(
         conditions,
         model.total_mass(),

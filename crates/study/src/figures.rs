@@ -201,10 +201,15 @@ pub const GRANULAR_FIGURE: &str = "granular_vs_rigid_cot";
 pub fn draw_figures(out: &Path, analysis: &Analysis) -> Result<(), StudyError> {
     register_font()?;
     let walk = Figure {
-        title: "Walking: Cost of Transport vs slope".into(),
+        title: format!(
+            "Walking ({} walker, {} joints): Cost of Transport vs slope",
+            analysis.main_setup.walker.map_or("-", |w| w.label()),
+            analysis.main_setup.actuators
+        ),
         y_label: "CoT = E / (m g d)  (-)",
         curves: curves_by(analysis, |c| {
-            (c.mode == Mode::Walk).then(|| format!("v = {} m/s", c.speed_mps))
+            (c.mode == Mode::Walk && c.setup == analysis.main_setup)
+                .then(|| format!("v = {} m/s", c.speed_mps))
         }),
         zero_line: false,
         marks: Vec::new(),
@@ -212,10 +217,14 @@ pub fn draw_figures(out: &Path, analysis: &Analysis) -> Result<(), StudyError> {
     };
     save(out, FIGURES[0], &walk)?;
     let slide = Figure {
-        title: "Sliding: Cost of Transport vs slope".into(),
+        title: format!(
+            "Sliding ({} joints): Cost of Transport vs slope",
+            analysis.main_setup.actuators
+        ),
         y_label: "CoT = E / (m g d)  (-)",
         curves: curves_by(analysis, |c| {
-            (c.mode == Mode::Slide).then(|| format!("mu_s = {}", c.mu_s))
+            (c.mode == Mode::Slide && c.setup.actuators == analysis.main_setup.actuators)
+                .then(|| format!("mu_s = {}", c.mu_s))
         }),
         zero_line: false,
         marks: Vec::new(),
@@ -226,6 +235,7 @@ pub fn draw_figures(out: &Path, analysis: &Analysis) -> Result<(), StudyError> {
     let curves = analysis
         .pairs
         .iter()
+        .filter(|p| p.setup == analysis.main_setup)
         .enumerate()
         .map(|(i, p)| {
             if let Verdict::Crossings(c) = &p.verdict {
@@ -265,7 +275,10 @@ pub fn draw_figures(out: &Path, analysis: &Analysis) -> Result<(), StudyError> {
         title: "Sliding on gravel (DEM replay) vs on the rigid ramp".into(),
         y_label: "CoT = E / (m g d)  (-)",
         curves: curves_by(analysis, |c| match c.mode {
-            Mode::Slide if granular_mu.contains(&c.mu_s) => {
+            Mode::Slide
+                if granular_mu.contains(&c.mu_s)
+                    && c.setup.actuators == analysis.main_setup.actuators =>
+            {
                 Some(format!("rigid, mu_s = {}", c.mu_s))
             }
             Mode::SlideGranular => Some(format!("gravel, rigid-run mu_s = {}", c.mu_s)),

@@ -162,6 +162,7 @@ fn replay_signals(model: &RobotModel, samples: &[ReplaySample], gravity: f64) ->
                 q: s.q,
                 qdot: s.qdot,
                 tau: None,
+                joint_losses: None,
                 base_position: s.base_position,
                 base_orientation: s.base_orientation,
                 foot_force: s.foot_force.map(|f| s.base_orientation * f),
@@ -218,7 +219,12 @@ pub fn replay_granular(
         ReplayEnd::LeftTheBed(why) => RunOutcome::failed(RunStatus::LeftBed, why.clone()),
     };
     let scenario = source.config.scenario()?;
-    let conditions = RunConditions::of(&scenario, Mode::SlideGranular, source.config.speed_mps);
+    let conditions = RunConditions::of(
+        &scenario,
+        Mode::SlideGranular,
+        source.config.speed_mps,
+        None,
+    );
     let mut record = RunRecord::build(
         conditions,
         model.total_mass(),

@@ -34,6 +34,8 @@ pub fn prepare(
     params: &ControllerParams,
     mode: Mode,
 ) -> Result<(ControllerSwitch, StartState), StudyError> {
+    // The controllers know the robot as the world simulates it, its actuators included.
+    let model = &model.with_actuators(scenario.actuators());
     let (switch, mut start) = match mode {
         Mode::Walk => {
             let walk = WalkController::new(model, params.walk.clone(), scenario.slope_rad())?;
@@ -63,6 +65,10 @@ pub fn run_rigid(
     log: Option<BagLog>,
 ) -> Result<Episode, StudyError> {
     let (mut switch, start) = prepare(model, scenario, params, spec.mode)?;
+    let spec = &EpisodeSpec {
+        walker: (spec.mode == Mode::Walk).then_some(params.walker),
+        ..*spec
+    };
     let Some(log) = log else {
         return run_episode(model, scenario, &start, &mut switch, spec, None);
     };

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use glissade_control::slide::SlideParams;
-use glissade_control::walk::WalkParams;
+use glissade_control::walk::{WalkParams, WalkPreset};
 use glissade_model::{Mode, Scenario, ScenarioConfig};
 use glissade_sim::bag::Bag;
 use serde::{Deserialize, Serialize};
@@ -24,6 +24,9 @@ pub const RUN_CONFIG_KEY: &str = "run_config";
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerParams {
+    /// The preset the walker's parameters come from (recorded with the run).
+    #[serde(default)]
+    pub walker: WalkPreset,
     /// The walker's.
     pub walk: WalkParams,
     /// The slider's.
@@ -31,12 +34,19 @@ pub struct ControllerParams {
 }
 
 impl ControllerParams {
-    /// The default parameters with both controllers commanded to `speed_mps`.
+    /// The default parameters (the reference walker) with both controllers commanded to
+    /// `speed_mps`.
     pub fn at_speed(speed_mps: f64) -> Self {
+        Self::with_walker(WalkPreset::Reference, speed_mps)
+    }
+
+    /// The walker of `preset` and the default slider, both commanded to `speed_mps`.
+    pub fn with_walker(preset: WalkPreset, speed_mps: f64) -> Self {
         Self {
+            walker: preset,
             walk: WalkParams {
                 speed_mps,
-                ..WalkParams::default()
+                ..WalkParams::preset(preset)
             },
             slide: SlideParams {
                 speed_mps,

@@ -28,6 +28,9 @@ pub struct RobotSample {
     /// Torque the motors delivered, N m; `None` where there are no motors (a granular
     /// replay prescribes the joints).
     pub tau: Option<[f64; NUM_JOINTS]>,
+    /// Torques of the joints' Coulomb friction and viscous damping, N m; `None` where not
+    /// measured.
+    pub joint_losses: Option<([f64; NUM_JOINTS], [f64; NUM_JOINTS])>,
     /// Trunk origin, m.
     pub base_position: Vector3<f64>,
     /// Trunk orientation (trunk to world).
@@ -64,6 +67,8 @@ impl<'m> SignalRowBuilder<'m> {
             q: sample.q,
             qdot: sample.qdot,
             tau: sample.tau,
+            tau_friction: sample.joint_losses.map(|l| l.0),
+            tau_damping: sample.joint_losses.map(|l| l.1),
             gravity_base: to_base * self.gravity,
             base_displacement: self.ramp.to_ramp(&(sample.base_position - origin)),
             ..SignalRow::default()
@@ -187,6 +192,7 @@ mod tests {
             q: [0.0; NUM_JOINTS],
             qdot: [0.0; NUM_JOINTS],
             tau: Some([0.0; NUM_JOINTS]),
+            joint_losses: None,
             base_position: Vector3::new(x, 0.0, 0.0),
             base_orientation: UnitQuaternion::identity(),
             foot_force: [Vector3::zeros(); 4],

@@ -6,7 +6,7 @@
 //! Only an `ok` record carries a CoT.
 
 use glissade_cot::run_cot::RunCot;
-use glissade_model::{Mode, Scenario};
+use glissade_model::{Mode, RunSetup, Scenario, WalkPreset};
 use serde::{Deserialize, Serialize};
 
 /// How a run ended. Only `Ok` runs carry a CoT.
@@ -49,6 +49,9 @@ impl RunStatus {
 pub struct RunConditions {
     /// Locomotion mode.
     pub mode: Mode,
+    /// Walker preset (walking runs) and joint actuators.
+    #[serde(flatten)]
+    pub setup: RunSetup,
     /// Ramp inclination, degrees.
     pub slope_deg: f64,
     /// Commanded forward speed, m/s.
@@ -64,10 +67,14 @@ pub struct RunConditions {
 }
 
 impl RunConditions {
-    /// The conditions of `scenario` run in `mode` at `speed_mps`.
-    pub fn of(scenario: &Scenario, mode: Mode, speed_mps: f64) -> Self {
+    /// The conditions of `scenario` run in `mode` at `speed_mps`, by `walker` (walking runs).
+    pub fn of(scenario: &Scenario, mode: Mode, speed_mps: f64, walker: Option<WalkPreset>) -> Self {
         Self {
             mode,
+            setup: RunSetup {
+                walker,
+                actuators: scenario.actuators(),
+            },
             slope_deg: scenario.config().slope_deg,
             speed_mps,
             mu_s: scenario.mu_s(),
@@ -122,6 +129,13 @@ pub struct RunRecord {
     pub mean_speed_mps: f64,
     /// E / (m g d); `None` unless the status is ok.
     pub cot: Option<f64>,
+    /// The part of E the joints' Coulomb friction turned into heat, J (absent where the log
+    /// has no joint losses).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_heat_j: Option<f64>,
+    /// The part of E the joints' viscous damping turned into heat, J.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_heat_j: Option<f64>,
     /// How the run ended.
     pub status: RunStatus,
     /// What triggered a failure, in words.
@@ -206,6 +220,9 @@ impl RunRecord {
             Ok(m) => (m.energy_j, m.distance_m, m.duration_s, m.cot),
             Err(_) => (0.0, 0.0, 0.0, None),
         };
+        let (friction_heat_j, damping_heat_j) = measured
+            .as_ref()
+            .map_or((None, None), |m| (m.friction_heat_j, m.damping_heat_j));
         if status == RunStatus::Ok {
             match (&measured, cot) {
                 (Err(e), _) => {
@@ -233,6 +250,8 @@ impl RunRecord {
                 0.0
             },
             cot: if status == RunStatus::Ok { cot } else { None },
+            friction_heat_j,
+            damping_heat_j,
             status,
             failure,
             mass_kg,

@@ -17,15 +17,25 @@ fn cell(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".to_string(), |x| format!("{x:.digits$}"))
 }
 
-/// The transition angles of every compared pair, or its verdict.
+/// The transition angles of every compared pair, or its verdict, for the main walking
+/// setup; then, when the sweep compares setups, every combination side by side.
 fn transition_angles(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
-    writeln!(s, "## Transition angles\n")?;
+    writeln!(
+        s,
+        "## Transition angles ({} walker, {} joints)\n",
+        analysis.main_setup.walker.map_or("-", |w| w.label()),
+        analysis.main_setup.actuators
+    )?;
     writeln!(
         s,
         "| walking speed (m/s) | mu_s | verdict | alpha* (deg) | direction | bootstrap std (deg) | 95 % interval (deg) | support |"
     )?;
     writeln!(s, "|---|---|---|---|---|---|---|---|")?;
-    for p in &analysis.pairs {
+    for p in analysis
+        .pairs
+        .iter()
+        .filter(|p| p.setup == analysis.main_setup)
+    {
         match &p.verdict {
             Verdict::Crossings(crossings) => {
                 for c in crossings {
@@ -52,6 +62,61 @@ fn transition_angles(s: &mut String, analysis: &Analysis) -> Result<(), StudyErr
                 other.label()
             )?,
         }
+    }
+    combinations(s, analysis)
+}
+
+/// The transition angles of every walking setup side by side: one row per (speed, mu_s),
+/// one column per setup (walker / actuators); each cell the angles, or the verdict.
+fn combinations(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
+    let mut setups = Vec::new();
+    for p in &analysis.pairs {
+        if !setups.contains(&p.setup) {
+            setups.push(p.setup);
+        }
+    }
+    if setups.len() < 2 {
+        return Ok(());
+    }
+    writeln!(
+        s,
+        "\n### How the walker and the joint losses move the answer\n\nalpha* (deg) per walker / actuators; the sliding runs of a column are on the same actuators.\n"
+    )?;
+    let header: Vec<String> = setups.iter().map(|x| x.label()).collect();
+    writeln!(s, "| speed (m/s) | mu_s | {} |", header.join(" | "))?;
+    writeln!(s, "|---|---|{}", "---|".repeat(setups.len()))?;
+    let main: Vec<_> = analysis
+        .pairs
+        .iter()
+        .filter(|p| p.setup == setups[0])
+        .collect();
+    for first in main {
+        let cells: Vec<String> = setups
+            .iter()
+            .map(|setup| {
+                analysis
+                    .pairs
+                    .iter()
+                    .find(|p| {
+                        p.setup == *setup && p.speed_mps == first.speed_mps && p.mu_s == first.mu_s
+                    })
+                    .map_or("-".to_string(), |p| match &p.verdict {
+                        Verdict::Crossings(c) => c
+                            .iter()
+                            .map(|x| format!("{:.1}", x.angle_deg))
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                        other => other.label().to_string(),
+                    })
+            })
+            .collect();
+        writeln!(
+            s,
+            "| {} | {} | {} |",
+            first.speed_mps,
+            first.mu_s,
+            cells.join(" | ")
+        )?;
     }
     Ok(())
 }
@@ -120,14 +185,15 @@ fn conditions(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
     writeln!(s, "## Conditions\n")?;
     writeln!(
         s,
-        "| mode | slope (deg) | speed (m/s) | mu_s | ok | failed | CoT mean | CoT std | 95 % CI |"
+        "| mode | setup | slope (deg) | speed (m/s) | mu_s | ok | failed | CoT mean | CoT std | 95 % CI |"
     )?;
-    writeln!(s, "|---|---|---|---|---|---|---|---|---|")?;
+    writeln!(s, "|---|---|---|---|---|---|---|---|---|---|")?;
     for c in &analysis.conditions {
         writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} .. {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} .. {} |",
             c.mode,
+            c.setup.label(),
             c.slope_deg,
             c.speed_mps,
             c.mu_s,

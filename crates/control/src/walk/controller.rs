@@ -70,6 +70,8 @@ struct Calibration {
 
 /// The MPC walker.
 pub struct WalkController {
+    /// The robot as the walker knows it (its leg dynamics, actuators included).
+    model: RobotModel,
     params: WalkParams,
     legs: [LegGeometry; 4],
     foot_radius: f64,
@@ -142,6 +144,7 @@ impl WalkController {
             [stand_joints[k], stand_joints[k + 1], stand_joints[k + 2]]
         });
         Ok(Self {
+            model: model.clone(),
             legs,
             foot_radius: model.foot_radius(),
             mass: body.mass,
@@ -337,7 +340,7 @@ impl Controller for WalkController {
             };
             tau[k..k + 3].copy_from_slice(leg_tau.as_slice());
         }
-        JointTorques(tau)
+        JointTorques(self.finish_torques(tau, &obs.joints.qdot))
     }
 
     fn measuring(&self) -> bool {

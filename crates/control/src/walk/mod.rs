@@ -8,4 +8,4 @@ pub mod swing;
 pub mod terrain;
 
 pub use controller::{WalkController, WalkSetupError};
-pub use params::WalkParams;
+pub use params::{TorqueLayer, WalkParams, WalkPreset};

@@ -1,6 +1,20 @@
 //! Configuration of the walking controller, with documented defaults.
 
+pub use glissade_model::WalkPreset;
 use serde::{Deserialize, Serialize};
+
+/// How the walker turns its plan into joint torques.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorqueLayer {
+    /// glissade's own: swing legs track the swing trajectory with a joint PD (`swing_kp`,
+    /// `swing_kd`) about the closed-form IK of the swing point.
+    JointPd,
+    /// The study's (Quadruped-PyMPC): swing legs under a Cartesian impedance
+    /// (`swing_cartesian_kp`, `swing_cartesian_kd`) with feedback linearisation through the
+    /// leg's joint-space mass matrix (armature included) plus gravity and Coriolis.
+    CartesianImpedance,
+}
 
 /// Every gain and gait parameter of the walker.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -53,10 +67,57 @@ pub struct WalkParams {
     pub state_weights: [f64; 12],
     /// Weight of the force error about the weight-sharing reference, 1/N^2 (default 1e-3).
     pub force_weight: f64,
+    /// The torque layer (reference: Cartesian impedance; efficient: joint PD).
+    pub torque_layer: TorqueLayer,
+    /// Swing-foot Cartesian stiffness per axis, N/m (reference: 500, Quadruped-PyMPC's).
+    pub swing_cartesian_kp: f64,
+    /// Swing-foot Cartesian damping per axis, N s/m (reference: 10).
+    pub swing_cartesian_kd: f64,
+    /// Add the joints' own viscous damping torque `b qdot` to every command (reference: on).
+    pub damping_compensation: bool,
+    /// Add the joints' Coulomb friction `F_s tanh(qdot / 0.05 rad/s)` to every command
+    /// (efficient: on; the reference walker does not).
+    pub friction_compensation: bool,
+    /// Commanded torques are clipped to this fraction of each joint's effort limit
+    /// (reference: 0.9; efficient: 1.0, the world's own clamp).
+    pub torque_limit_fraction: f64,
 }
 
 impl Default for WalkParams {
+    /// The reference preset.
     fn default() -> Self {
+        Self::preset(WalkPreset::Reference)
+    }
+}
+
+impl WalkParams {
+    /// The parameters of `preset`.
+    pub fn preset(preset: WalkPreset) -> Self {
+        match preset {
+            WalkPreset::Efficient => Self::efficient(),
+            WalkPreset::Reference => Self::reference(),
+        }
+    }
+
+    /// The study's walker (Quadruped-PyMPC's torque layer and rates) on glissade's MPC with
+    /// exact friction cones about the ramp normal. The gait (trot 1.4 Hz, duty 0.65) is the
+    /// efficient walker's; the step height 0.2 x hip height is 0.06 m at the 0.30 m walking
+    /// height, the efficient walker's clearance too.
+    pub fn reference() -> Self {
+        Self {
+            horizon: 12,
+            mpc_dt_s: 0.02,
+            mpc_period_s: 0.01,
+            torque_layer: TorqueLayer::CartesianImpedance,
+            damping_compensation: true,
+            friction_compensation: false,
+            torque_limit_fraction: 0.9,
+            ..Self::efficient()
+        }
+    }
+
+    /// glissade's own lighter walker.
+    pub fn efficient() -> Self {
         Self {
             speed_mps: 0.2,
             step_frequency_hz: 1.4,
@@ -81,6 +142,12 @@ impl Default for WalkParams {
                 200.0, 200.0, 50.0, 0.0, 50.0, 500.0, 5.0, 5.0, 5.0, 200.0, 200.0, 200.0,
             ],
             force_weight: 1e-3,
+            torque_layer: TorqueLayer::JointPd,
+            swing_cartesian_kp: 500.0,
+            swing_cartesian_kd: 10.0,
+            damping_compensation: true,
+            friction_compensation: true,
+            torque_limit_fraction: 1.0,
         }
     }
 }
@@ -202,6 +269,24 @@ impl WalkParams {
                 self.force_weight,
                 self.force_weight > 0.0,
                 "> 0",
+            ),
+            (
+                "swing_cartesian_kp",
+                self.swing_cartesian_kp,
+                self.swing_cartesian_kp >= 0.0,
+                ">= 0 N/m",
+            ),
+            (
+                "swing_cartesian_kd",
+                self.swing_cartesian_kd,
+                self.swing_cartesian_kd >= 0.0,
+                ">= 0 N s/m",
+            ),
+            (
+                "torque_limit_fraction",
+                self.torque_limit_fraction,
+                self.torque_limit_fraction > 0.0 && self.torque_limit_fraction <= 1.0,
+                "0 < fraction <= 1",
             ),
         ];
         for (field, value, ok, allowed) in checks {

@@ -1,6 +1,7 @@
 //! The sweep's configuration: plain data read from TOML (the embedded default is
 //! `configs/sweep.toml`), validated before any run starts.
 
+use glissade_model::{ActuatorPreset, RunSetup, WalkPreset};
 use serde::{Deserialize, Serialize};
 
 use crate::granular_run::GranularOptions;
@@ -83,6 +84,13 @@ pub struct SweepConfig {
     pub distance_m: f64,
     /// Gravity, m/s^2.
     pub gravity_mps2: f64,
+    /// Joint actuators of every run (default `identified`; configurations written before the
+    /// actuators existed had ideal joints and read as `ideal`).
+    #[serde(default = "ideal_actuators")]
+    pub actuators: ActuatorPreset,
+    /// The walker preset of the walking grid (default `reference`).
+    #[serde(default)]
+    pub walker: WalkPreset,
     /// Walking grid.
     pub walk: WalkGrid,
     /// Sliding grid.
@@ -93,6 +101,69 @@ pub struct SweepConfig {
     /// then disabled).
     #[serde(default)]
     pub granular: GranularBlock,
+    /// Optional side-by-side comparison of walker presets and actuators (absent: disabled).
+    #[serde(default)]
+    pub presets: PresetComparison,
+}
+
+/// Walking with other walker presets and actuators, beside the main grid: every walker in
+/// `walkers` on every actuator preset in `actuators` walks the whole walking grid, and the
+/// sliding grid is run on every actuator preset too, so that each combination has its own
+/// transition angles.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PresetComparison {
+    /// Whether the sweep runs it.
+    pub enabled: bool,
+    /// Walker presets to compare.
+    pub walkers: Vec<WalkPreset>,
+    /// Actuator presets to compare.
+    pub actuators: Vec<ActuatorPreset>,
+}
+
+impl SweepConfig {
+    /// The walking setups of the sweep: the main one first, then the comparison's others.
+    pub fn walk_setups(&self) -> Vec<RunSetup> {
+        let main = RunSetup {
+            walker: Some(self.walker),
+            actuators: self.actuators,
+        };
+        let mut setups = vec![main];
+        if self.presets.enabled {
+            for &actuators in &self.presets.actuators {
+                for &walker in &self.presets.walkers {
+                    let setup = RunSetup {
+                        walker: Some(walker),
+                        actuators,
+                    };
+                    if !setups.contains(&setup) {
+                        setups.push(setup);
+                    }
+                }
+            }
+        }
+        setups
+    }
+
+    /// The sliding setups of the sweep (one per actuator preset), the main one first.
+    pub fn slide_setups(&self) -> Vec<RunSetup> {
+        let mut setups: Vec<RunSetup> = Vec::new();
+        for walk in self.walk_setups() {
+            let slide = RunSetup {
+                walker: None,
+                actuators: walk.actuators,
+            };
+            if !setups.contains(&slide) {
+                setups.push(slide);
+            }
+        }
+        setups
+    }
+}
+
+/// What a configuration without an `actuators` key ran with.
+fn ideal_actuators() -> ActuatorPreset {
+    ActuatorPreset::Ideal
 }
 
 /// A configuration that cannot run.
@@ -172,6 +243,15 @@ impl SweepConfig {
         self.comparison.validate(&self.walk, &self.slide)?;
         if self.granular.enabled {
             self.granular.validate(self.gravity_mps2)?;
+        }
+        if self.presets.enabled
+            && (self.presets.walkers.is_empty() || self.presets.actuators.is_empty())
+        {
+            return invalid(
+                "presets",
+                format!("{:?} x {:?}", self.presets.walkers, self.presets.actuators),
+                "non-empty lists `walkers` (reference, efficient) and `actuators` (identified, ideal)",
+            );
         }
         Ok(())
     }

@@ -199,11 +199,13 @@ fn execute(
         gravity_mps2: config.gravity_mps2,
         mu_s: run.mu_s,
         seed: run.seed,
+        actuators: run.setup.actuators,
         // Room for the settle phase, the window and the timeout's worth of slow progress.
         ramp_length_m: (config.distance_m + 4.0).max(6.0),
         ..ScenarioConfig::default()
     })?;
-    let params = ControllerParams::at_speed(run.speed_mps);
+    let params =
+        ControllerParams::with_walker(run.setup.walker.unwrap_or(config.walker), run.speed_mps);
     let spec = EpisodeSpec::with_distance(run.mode, run.speed_mps, config.distance_m);
     let record = if run.mode == Mode::SlideGranular {
         let source = RigidSource::simulate(model, &scenario, &params, &spec)?;
