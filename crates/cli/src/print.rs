@@ -112,19 +112,23 @@ pub fn print_model(model: &RobotModel) {
         model.shell_depth_below_trunk()
     );
     println!(
-        "{:<8} {:>10} {:>10} {:>10}",
-        "joint", "lower", "upper", "effort"
+        "{:<8} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10}",
+        "joint", "lower", "upper", "effort", "armature", "damping", "friction"
     );
     for leg in Leg::ALL {
         for joint in LegJoint::ALL {
             let i = leg.joint_index(joint);
             let (lo, hi) = model.position_limits(i);
+            let d = model.joint_dynamics()[i];
             println!(
-                "{:<8} {:>10.4} {:>10.4} {:>10.3}",
+                "{:<8} {:>10.4} {:>10.4} {:>10.3} {:>12.5} {:>10.3} {:>10.3}",
                 joint_name(leg, joint),
                 lo,
                 hi,
-                model.effort_limits()[i]
+                model.effort_limits()[i],
+                d.armature,
+                d.damping,
+                d.friction
             );
         }
     }

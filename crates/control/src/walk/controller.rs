@@ -9,8 +9,9 @@
 //!
 //! Stance legs apply the planned ground force `f` through `tau = -J^T f` (`f` is the force
 //! of the ground on the foot, in the base frame; the leg pushes on the ground with `-f`).
-//! Swing legs track the swing trajectory with a joint PD whose references come from the
-//! closed-form IK and `J^-1` of the reference velocity.
+//! Swing legs track the swing trajectory with the preset's torque layer (`leg_torque.rs`:
+//! joint PD, or Cartesian impedance with feedback linearisation), and the joints' known
+//! losses are compensated as the preset says.
 
 use glissade_model::composite::composite_body;
 use glissade_model::{

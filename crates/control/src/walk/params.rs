@@ -26,12 +26,13 @@ pub struct WalkParams {
     pub step_frequency_hz: f64,
     /// Stance fraction of the cycle (default 0.65, Quadruped-PyMPC's trot).
     pub duty_factor: f64,
-    /// MPC horizon steps N (default 10).
+    /// MPC horizon steps N (reference 12, efficient 10).
     pub horizon: usize,
-    /// MPC step, s (default 0.05: N dt = 0.5 s covers the 0.46 s stance; N = 12 at 0.04 s
-    /// walked the same grid and costs 20 % more per solve).
+    /// MPC step, s (reference 0.02, Quadruped-PyMPC's; efficient 0.05: N dt = 0.5 s covers
+    /// the 0.46 s stance; N = 12 at 0.04 s walked the same grid and cost 20 % more per solve).
     pub mpc_dt_s: f64,
-    /// Time between MPC solves, s (default 0.02, 50 Hz; forces held in between).
+    /// Time between MPC solves, s (reference 0.01, 100 Hz; efficient 0.02, 50 Hz; forces
+    /// held in between).
     pub mpc_period_s: f64,
     /// Friction coefficient of the MPC's cones (default 0.9: 10 % below the default foot
     /// friction 1.0; at 0.8 the cones bind at 35 degrees, where tan 35 = 0.70, and the walker
@@ -49,9 +50,9 @@ pub struct WalkParams {
     pub swing_clearance_m: f64,
     /// Raibert speed-feedback gain, s (default 0.1), clipped to +-0.05 m.
     pub foothold_feedback_s: f64,
-    /// Swing-leg joint stiffness, N m/rad (default 40).
+    /// Swing-leg joint stiffness of the joint-PD layer, N m/rad (default 40).
     pub swing_kp: f64,
-    /// Swing-leg joint damping, N m s/rad (default 1.0).
+    /// Swing-leg joint damping of the joint-PD layer, N m s/rad (default 1.0).
     pub swing_kd: f64,
     /// Stand-up joint stiffness, N m/rad (default 150).
     pub stand_kp: f64,
