@@ -110,6 +110,7 @@ pub enum Command {
 
 /// Arguments of `glissade export`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct ExportArgs {
     /// The run's bag (`glissade run --log`).
     pub bag: PathBuf,
@@ -123,6 +124,7 @@ pub struct ExportArgs {
 
 /// Arguments of `glissade replay`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct ReplayArgs {
     /// Replay on the granular bed (the only terrain replay supports; required so that the
     /// command says what it does).
@@ -171,6 +173,7 @@ pub struct ReplayArgs {
 
 /// Arguments of `glissade sweep`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct SweepArgs {
     /// A sweep configuration (TOML; see configs/sweep.toml) instead of the embedded default.
     #[arg(long)]
@@ -206,6 +209,7 @@ pub struct SweepArgs {
 
 /// Arguments of `glissade cot`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct CotArgs {
     /// Signal table written by `glissade run --signals` or `export`, or the run's `.mcap` bag.
     pub file: std::path::PathBuf,
@@ -214,7 +218,7 @@ pub struct CotArgs {
     #[arg(long)]
     pub cartesian: bool,
     /// Time window T0:T1 in seconds (default: the whole table).
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = parse_window, allow_hyphen_values = true)]
     pub window: Option<(f64, f64)>,
     /// Joint actuators the Cartesian path charges the motors for (the run's own preset).
     #[arg(long, value_enum, default_value_t = ActuatorArg::Identified)]
@@ -242,6 +246,7 @@ fn parse_window(text: &str) -> Result<(f64, f64), String> {
 
 /// Arguments of `glissade run`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct RunArgs {
     /// Locomotion mode.
     #[arg(long, value_enum)]

@@ -1,18 +1,10 @@
 //! The binary's answer to bad input: a message that names what to fix, exit code 2, and
 //! nothing started or half-written.
 
-use std::process::Command;
+mod common;
 
-fn glissade(args: &[&str]) -> (i32, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_glissade"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        output.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-    )
-}
+use common::glissade;
+
 
 #[test]
 fn bad_configuration_is_rejected_before_any_run() {
@@ -96,4 +88,81 @@ fn bad_replay_arguments_exit_with_code_two_before_any_simulation() {
     let (code, stderr) = glissade(&["replay", "--granular", "--from", "/nonexistent/run.mcap"]);
     assert_eq!(code, 2);
     assert!(stderr.contains("/nonexistent/run.mcap"), "{stderr}");
+}
+
+/// Every bad value of a numeric flag, negative ones included, is parsed and then rejected
+/// with the field's name and range: exit code 2, and no file left in the output folder.
+/// Long on purpose: one table of bad inputs, each checked the same way.
+#[test]
+fn each_bad_input_names_its_field_exits_two_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("glissade-bad-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = |name: &str| dir.join(name).display().to_string();
+    let (signals, log, out) = (path("run.csv"), path("run.mcap"), path("sweep"));
+    let run = |extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = [
+            "run",
+            "--mode",
+            "slide",
+            "--signals",
+            &signals,
+            "--log",
+            &log,
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (run(&["--slope", "-5"]), "slope_deg"),
+        (run(&["--slope", "60"]), "slope_deg"),
+        (run(&["--slope", "NaN"]), "slope_deg"),
+        (run(&["--slope", "5", "--mu-s", "-1"]), "mu_s"),
+        (run(&["--slope", "5", "--mu-s", "inf"]), "mu_s"),
+        (run(&["--slope", "5", "--mu-s", "3"]), "mu_s"),
+        (run(&["--slope", "5", "--speed", "-0.1"]), "speed_mps"),
+        (run(&["--slope", "5", "--speed", "2"]), "speed_mps"),
+        (run(&["--slope", "5", "--gravity", "1e9"]), "gravity_mps2"),
+        (run(&["--slope", "5", "--gravity", "0"]), "gravity_mps2"),
+        (run(&["--slope", "5", "--gravity", "-1.6"]), "gravity_mps2"),
+        (
+            ["sweep", "--quick", "--reps", "0", "--out", &out]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            "repetitions",
+        ),
+        (
+            ["cot", &signals, "--window", "5:1"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            "--window",
+        ),
+        (
+            ["cot", &signals, "--window", "-1:x"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            "--window",
+        ),
+    ];
+    for (args, field) in &cases {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, stderr) = glissade(&refs);
+        assert_eq!(code, 2, "{args:?}: exit {code}, {stderr}");
+        assert!(
+            stderr.contains(field),
+            "{args:?}: `{stderr}` does not name `{field}`"
+        );
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .expect("dir")
+            .map(|e| e.expect("entry").file_name())
+            .collect();
+        assert!(left.is_empty(), "{args:?} left {left:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -327,8 +327,8 @@ pub fn write_frame(frame: &mut DataFrame, path: &Path) -> Result<(), TableError>
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("out")
     ));
-    {
-        let file = std::fs::File::create(&tmp).map_err(|e| io_error(&tmp, e))?;
+    let written = (|| {
+        let file = std::fs::File::create(&tmp).map_err(|e| io_error(path, e))?;
         if is_parquet(path) {
             ParquetWriter::new(file)
                 .finish(frame)
@@ -339,18 +339,60 @@ pub fn write_frame(frame: &mut DataFrame, path: &Path) -> Result<(), TableError>
                 .include_header(true)
                 .finish(frame)
                 .map_err(|e| io_error(path, e))?;
+            file.sync_all().map_err(|e| io_error(path, e))?;
         }
+        std::fs::rename(&tmp, path).map_err(|e| io_error(path, e))
+    })();
+    if written.is_err() {
+        // Nothing half-written stays behind (a full disk, a vanished folder).
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::rename(&tmp, path).map_err(|e| io_error(path, e))
+    written
+}
+
+/// Reads a Parquet table. polars 0.52's Parquet reader panics on some corrupt files (an
+/// out-of-range slice while it maps a column chunk, found by `tests/fuzz_readers.rs`): the
+/// panic is caught here and reported as the corrupt file it is.
+fn read_parquet_guarded<R: polars::io::mmap::MmapBytesReader>(
+    reader: R,
+    path: &Path,
+) -> Result<DataFrame, TableError> {
+    let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        ParquetReader::new(reader).finish()
+    }));
+    match read {
+        Ok(frame) => frame.map_err(|e| io_error(path, e)),
+        Err(_) => Err(io_error(
+            path,
+            "corrupt Parquet file (the reader failed on it)",
+        )),
+    }
+}
+
+/// Reads the bytes of a CSV or Parquet table (`parquet`) into a frame; `name` is the source
+/// named in errors.
+pub fn read_frame_bytes(
+    bytes: Vec<u8>,
+    parquet: bool,
+    name: &str,
+) -> Result<DataFrame, TableError> {
+    let cursor = std::io::Cursor::new(bytes);
+    let result = if parquet {
+        return read_parquet_guarded(cursor, Path::new(name));
+    } else {
+        CsvReadOptions::default()
+            .with_has_header(true)
+            .into_reader_with_file_handle(cursor)
+            .finish()
+    };
+    result.map_err(|e| io_error(Path::new(name), e))
 }
 
 /// Reads a CSV or Parquet file (by extension) into a frame.
 pub fn read_frame(path: &Path) -> Result<DataFrame, TableError> {
     if is_parquet(path) {
         let file = std::fs::File::open(path).map_err(|e| io_error(path, e))?;
-        ParquetReader::new(file)
-            .finish()
-            .map_err(|e| io_error(path, e))
+        read_parquet_guarded(file, path)
     } else {
         CsvReadOptions::default()
             .with_has_header(true)

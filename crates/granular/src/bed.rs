@@ -380,4 +380,4 @@ pub fn generate(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Result<Bed, Be
     })
 }
 
-pub use crate::bed_cache::load_or_generate;
+pub use crate::bed_cache::{decode_cache, encode_cache, load_or_generate};

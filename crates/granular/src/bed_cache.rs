@@ -40,13 +40,14 @@ fn cache_error(path: &Path, message: impl ToString) -> BedError {
     }
 }
 
-fn write_cache(path: &Path, bed: &Bed) -> Result<(), BedError> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| cache_error(path, e))?;
-    }
+/// The cache file's bytes for `bed`: the magic line, the length-prefixed JSON of its
+/// specification, the particle count, then per particle x, y, z and radius (f64, little
+/// endian).
+pub fn encode_cache(bed: &Bed) -> Vec<u8> {
     let mut bytes = Vec::with_capacity(16 + 8 + 32 * bed.particles.len());
     bytes.extend_from_slice(MAGIC);
-    let spec = serde_json::to_vec(&bed.spec).map_err(|e| cache_error(path, e))?;
+    // A BedSpec is plain numbers: serialising it cannot fail.
+    let spec = serde_json::to_vec(&bed.spec).unwrap_or_default();
     bytes.extend_from_slice(&(spec.len() as u64).to_le_bytes());
     bytes.extend_from_slice(&spec);
     bytes.extend_from_slice(&(bed.particles.len() as u64).to_le_bytes());
@@ -55,6 +56,14 @@ fn write_cache(path: &Path, bed: &Bed) -> Result<(), BedError> {
             bytes.extend_from_slice(&v.to_le_bytes());
         }
     }
+    bytes
+}
+
+fn write_cache(path: &Path, bed: &Bed) -> Result<(), BedError> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| cache_error(path, e))?;
+    }
+    let bytes = encode_cache(bed);
     let tmp = path.with_extension("bin.tmp");
     let mut file = std::fs::File::create(&tmp).map_err(|e| cache_error(&tmp, e))?;
     file.write_all(&bytes).map_err(|e| cache_error(&tmp, e))?;
@@ -67,6 +76,12 @@ fn read_cache(path: &Path, spec: &BedSpec) -> Result<Particles, BedError> {
     std::fs::File::open(path)
         .and_then(|mut f| f.read_to_end(&mut bytes))
         .map_err(|e| cache_error(path, e))?;
+    decode_cache(&bytes, spec, path)
+}
+
+/// The particles of the cache file `bytes` (read from `path`, named in errors), refused
+/// when truncated, corrupt or made for another `spec`.
+pub fn decode_cache(bytes: &[u8], spec: &BedSpec, path: &Path) -> Result<Particles, BedError> {
     let bad = |what: &str| {
         cache_error(
             path,
@@ -75,8 +90,9 @@ fn read_cache(path: &Path, spec: &BedSpec) -> Result<Particles, BedError> {
     };
     let mut at = 0usize;
     let mut take = |n: usize| -> Result<&[u8], BedError> {
-        let slice = bytes.get(at..at + n).ok_or_else(|| bad("truncated"))?;
-        at += n;
+        let end = at.checked_add(n).ok_or_else(|| bad("truncated"))?;
+        let slice = bytes.get(at..end).ok_or_else(|| bad("truncated"))?;
+        at = end;
         Ok(slice)
     };
     if take(16)? != MAGIC {
@@ -90,6 +106,10 @@ fn read_cache(path: &Path, spec: &BedSpec) -> Result<Particles, BedError> {
         return Err(bad("it was made for other bed parameters"));
     }
     let n = u64_of(take(8)?) as usize;
+    // A corrupt count must not reserve memory the file cannot hold.
+    if n > bytes.len() / 32 {
+        return Err(bad("truncated: fewer particle records than the count says"));
+    }
     let mut centres = Vec::with_capacity(n);
     let mut radii = Vec::with_capacity(n);
     for _ in 0..n {

@@ -123,10 +123,10 @@ impl Scenario {
             "0 <= slope_deg < 60 (degrees)",
         )?;
         check(
-            c.gravity_mps2.is_finite() && c.gravity_mps2 > 0.0,
+            c.gravity_mps2.is_finite() && c.gravity_mps2 >= 0.01 && c.gravity_mps2 <= 30.0,
             "gravity_mps2",
             c.gravity_mps2,
-            "a positive finite value in m/s^2 (lunar 1.625)",
+            "0.01 <= gravity_mps2 <= 30 (m/s^2: small moons to beyond Earth's 9.81; lunar 1.625)",
         )?;
         check(
             c.ramp_length_m.is_finite() && (2.0..=1000.0).contains(&c.ramp_length_m),
@@ -135,16 +135,16 @@ impl Scenario {
             "2 <= ramp_length_m <= 1000 (m)",
         )?;
         check(
-            c.foot_friction.is_finite() && c.foot_friction >= 0.0,
+            c.foot_friction.is_finite() && (0.0..=2.0).contains(&c.foot_friction),
             "foot_friction",
             c.foot_friction,
-            "a finite value >= 0",
+            "0 <= foot_friction <= 2",
         )?;
         check(
-            c.mu_s.is_finite() && c.mu_s >= 0.0,
+            c.mu_s.is_finite() && (0.0..=2.0).contains(&c.mu_s),
             "mu_s",
             c.mu_s,
-            "a finite value >= 0",
+            "0 <= mu_s <= 2",
         )?;
         let mu_d = c.mu_d.unwrap_or(DEFAULT_MU_D_RATIO * c.mu_s);
         check(
@@ -154,10 +154,12 @@ impl Scenario {
             &format!("a finite value with 0 <= mu_d <= mu_s = {}", c.mu_s),
         )?;
         check(
-            c.slip_threshold_mps.is_finite() && c.slip_threshold_mps > 0.0,
+            c.slip_threshold_mps.is_finite()
+                && c.slip_threshold_mps > 0.0
+                && c.slip_threshold_mps <= 0.1,
             "slip_threshold_mps",
             c.slip_threshold_mps,
-            "a positive finite speed in m/s",
+            "0 < slip_threshold_mps <= 0.1 (m/s)",
         )?;
         check(
             c.time_step_s.is_finite() && c.time_step_s > 0.0 && c.time_step_s <= 0.01,

@@ -10,6 +10,12 @@ pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), Stud
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("out")
     ));
-    std::fs::write(&tmp, bytes).map_err(StudyError::io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(StudyError::io(path))
+    let written = std::fs::write(&tmp, bytes)
+        .map_err(StudyError::io(path))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(StudyError::io(path)));
+    if written.is_err() {
+        // Nothing half-written stays behind (a full disk, a vanished folder).
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
 }

@@ -25,10 +25,10 @@ pub enum StudyError {
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     /// The walking controller's parameters or its standing pose.
-    #[error("walking controller: {0}")]
+    #[error(transparent)]
     Walk(#[from] WalkSetupError),
     /// The sliding controller's parameters.
-    #[error("sliding controller: {0}")]
+    #[error(transparent)]
     Slide(#[from] SlideParamsError),
     /// The rapier world.
     #[error(transparent)]
@@ -46,7 +46,7 @@ pub enum StudyError {
     #[error(transparent)]
     Bed(#[from] BedError),
     /// The robot's shape for the granular replay.
-    #[error("granular robot shape: {0}")]
+    #[error(transparent)]
     Shape(#[from] ShapeError),
     /// A run configuration stored in a bag.
     #[error("{path}: {message}")]

@@ -159,8 +159,14 @@ fn save(out: &Path, stem: &str, figure: &Figure) -> Result<(), StudyError> {
         } else {
             draw(SVGBackend::new(&tmp, SIZE).into_drawing_area(), figure)
         };
-        result.map_err(StudyError::output(format!("drawing {}", path.display())))?;
-        std::fs::rename(&tmp, &path).map_err(StudyError::io(&path))?;
+        let written = result
+            .map_err(StudyError::output(format!("drawing {}", path.display())))
+            .and_then(|()| std::fs::rename(&tmp, &path).map_err(StudyError::io(&path)));
+        if written.is_err() {
+            // Nothing half-drawn stays behind.
+            let _ = std::fs::remove_file(&tmp);
+        }
+        written?;
     }
     Ok(())
 }

@@ -11,6 +11,7 @@ use crate::analysis::Analysis;
 use crate::atomic_file::write_atomically;
 use crate::error::StudyError;
 use crate::figures::{FIGURES, GRANULAR_FIGURE};
+use crate::sweep::RESUME_LOG;
 use crate::sweep::config::SweepConfig;
 
 fn cell(v: Option<f64>, digits: usize) -> String {
@@ -121,6 +122,19 @@ fn combinations(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
     Ok(())
 }
 
+/// What resumes of this sweep repaired (stale locks taken over, damaged records re-run).
+fn resumes(s: &mut String, out: &Path) -> Result<(), StudyError> {
+    let Ok(text) = std::fs::read_to_string(out.join(RESUME_LOG)) else {
+        return Ok(());
+    };
+    writeln!(s, "## Resumes\n")?;
+    for line in text.lines().filter(|l| !l.trim().is_empty()) {
+        writeln!(s, "- {line}")?;
+    }
+    writeln!(s)?;
+    Ok(())
+}
+
 /// Links to the figures.
 fn figures(s: &mut String) -> Result<(), StudyError> {
     writeln!(s, "\n## Figures\n")?;
@@ -228,6 +242,7 @@ pub fn write_summary(
         analysis.runs,
         analysis.failed
     )?;
+    resumes(&mut s, out)?;
     transition_angles(&mut s, analysis)?;
     figures(&mut s)?;
     granular_comparison(&mut s, analysis)?;

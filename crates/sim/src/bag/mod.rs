@@ -5,7 +5,7 @@ pub mod messages;
 mod reader;
 mod writer;
 
-pub use reader::{Bag, BagStep, read_bag};
+pub use reader::{Bag, BagStep, decode_bag, read_bag};
 pub use writer::{BELLY_TOPIC, BagWriter, FOOT_TOPICS};
 
 /// A bag that could not be written or read.

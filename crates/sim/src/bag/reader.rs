@@ -48,25 +48,118 @@ pub struct Bag {
     pub steps: Vec<BagStep>,
 }
 
+/// Walks the records of an MCAP file and checks every chunk before mcap reads it: its
+/// declared uncompressed size is plausible (at most 1000 times its compressed records plus
+/// 1 MiB, and at most 1 GiB), it decompresses to that size, and every record inside it fits
+/// in what remains. mcap 0.26 reserves what a chunk or an inner record declares, unchecked:
+/// a corrupt length would make it allocate without bound (found by `tests/fuzz_readers.rs`).
+fn check_chunks(bytes: &[u8]) -> Result<(), String> {
+    const CHUNK: u8 = 0x06;
+    const FOOTER: u8 = 0x02;
+    let mut at = 8; // after the magic
+    while let (Some(&op), Some(length)) = (bytes.get(at), u64_at(bytes, at + 1)) {
+        if op == FOOTER {
+            break;
+        }
+        let Some(body) = usize::try_from(length)
+            .ok()
+            .and_then(|l| bytes.get(at + 9..(at + 9).checked_add(l)?))
+        else {
+            break; // a truncated record: mcap reports it
+        };
+        if op == CHUNK {
+            check_chunk(body)?;
+        }
+        at += 9 + body.len();
+    }
+    Ok(())
+}
+
+fn u64_at(bytes: &[u8], at: usize) -> Option<u64> {
+    bytes
+        .get(at..at.checked_add(8)?)
+        .and_then(|b| b.try_into().ok())
+        .map(u64::from_le_bytes)
+}
+
+/// Checks one chunk record's body (see [`check_chunks`]).
+fn check_chunk(body: &[u8]) -> Result<(), String> {
+    let corrupt = |what: &str| format!("corrupt MCAP chunk: {what}");
+    // start time, end time, uncompressed size, crc, compression, records.
+    let declared = u64_at(body, 16).ok_or_else(|| corrupt("truncated header"))?;
+    let name_len = body
+        .get(28..32)
+        .and_then(|b| b.try_into().ok())
+        .map(u32::from_le_bytes)
+        .ok_or_else(|| corrupt("truncated header"))? as usize;
+    let name_end = 32usize
+        .checked_add(name_len)
+        .ok_or_else(|| corrupt("compression name"))?;
+    let compression = body
+        .get(32..name_end)
+        .ok_or_else(|| corrupt("compression name"))?;
+    let records_len = u64_at(body, name_end).ok_or_else(|| corrupt("records length"))?;
+    let records = usize::try_from(records_len)
+        .ok()
+        .and_then(|l| body.get(name_end + 8..(name_end + 8).checked_add(l)?))
+        .ok_or_else(|| corrupt("records longer than the chunk"))?;
+    let bound = (1000u64.saturating_mul(records_len))
+        .saturating_add(1 << 20)
+        .min(1 << 30);
+    if declared > bound {
+        return Err(corrupt(&format!(
+            "{records_len} compressed bytes declare {declared} bytes uncompressed"
+        )));
+    }
+    let plain = match compression {
+        b"" => records.to_vec(),
+        b"zstd" => zstd::bulk::decompress(records, declared as usize)
+            .map_err(|e| corrupt(&format!("zstd: {e}")))?,
+        // mcap refuses compressions it was not built with.
+        _ => return Ok(()),
+    };
+    if plain.len() as u64 != declared {
+        return Err(corrupt("uncompressed size differs from the declared one"));
+    }
+    let mut at = 0usize;
+    while at < plain.len() {
+        let length = u64_at(&plain, at + 1).ok_or_else(|| corrupt("truncated record"))?;
+        let end = usize::try_from(length)
+            .ok()
+            .and_then(|l| (at + 9).checked_add(l))
+            .filter(|&end| end <= plain.len())
+            .ok_or_else(|| corrupt("a record longer than its chunk"))?;
+        at = end;
+    }
+    Ok(())
+}
+
 fn vec3(v: &Vector3Msg) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
 /// Reads and decodes `path`. A file without a valid footer and summary (a run killed while
 /// writing, a truncated copy) is rejected: it is never returned as a shorter table.
-///
-/// Long on purpose: one pass over the messages, decoding each channel into the step it belongs to.
 pub fn read_bag(path: &Path) -> Result<Bag, BagError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| BagError::Read {
         path: name.clone(),
         message: e.to_string(),
     })?;
+    decode_bag(&bytes, &name)
+}
+
+/// Decodes the bytes of a bag (read from `name`, named in errors), with the checks of
+/// [`read_bag`].
+///
+/// Long on purpose: one pass over the messages, decoding each channel into the step it belongs to.
+pub fn decode_bag(bytes: &[u8], name: &str) -> Result<Bag, BagError> {
+    let name = name.to_string();
     let bad = |message: String| BagError::Read {
         path: name.clone(),
         message,
     };
-    let summary = mcap::Summary::read(&bytes)
+    let summary = mcap::Summary::read(bytes)
         .map_err(|e| {
             bad(format!(
                 "truncated or corrupt MCAP (the writer did not finish): {e}"
@@ -77,16 +170,24 @@ pub fn read_bag(path: &Path) -> Result<Bag, BagError> {
         })?;
     let mut metadata = BTreeMap::new();
     for index in &summary.metadata_indexes {
-        let record = mcap::read::metadata(&bytes, index)
-            .map_err(|e| bad(format!("metadata record: {e}")))?;
+        let record =
+            mcap::read::metadata(bytes, index).map_err(|e| bad(format!("metadata record: {e}")))?;
         if record.name == "glissade" {
             metadata = record.metadata;
         }
     }
     let mut steps: BTreeMap<u64, BagStep> = BTreeMap::new();
-    let stream = mcap::MessageStream::new(&bytes).map_err(|e| bad(e.to_string()))?;
-    for message in stream {
-        let message = message.map_err(|e| bad(format!("corrupt message data: {e}")))?;
+    // A corrupt chunk must be refused here, before mcap reserves what it declares.
+    check_chunks(bytes).map_err(&bad)?;
+    let stream = mcap::MessageStream::new(bytes).map_err(|e| bad(e.to_string()))?;
+    // Should mcap still panic on some corruption the checks above do not see, the panic is
+    // reported as the corruption it is.
+    let messages = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        stream.collect::<Result<Vec<_>, _>>()
+    }))
+    .map_err(|_| bad("corrupt MCAP: a chunk's records are inconsistent".into()))?
+    .map_err(|e| bad(format!("corrupt message data: {e}")))?;
+    for message in messages {
         let step = steps.entry(message.log_time).or_default();
         step.time = message.log_time as f64 * 1e-9;
         let topic = message.channel.topic.as_str();

@@ -1,7 +1,8 @@
 //! Writes a run as a ROS 2 bag in MCAP (rosbag2 `ros2` profile, CDR messages, full
 //! `ros2msg` schemas, summary with statistics), to a temporary file renamed into place by
 //! [`BagWriter::finish`]: a run killed mid-way leaves only `<name>.tmp`, which the reader
-//! rejects as truncated.
+//! rejects as truncated, and a writer dropped without finishing (a failed run, a full disk)
+//! removes its temporary file.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -44,6 +45,8 @@ pub struct BagWriter {
     steps: usize,
     sequence: u32,
     names: Vec<String>,
+    /// Dropped last: removes the temporary file unless the bag was finished.
+    unfinished: Unfinished,
 }
 
 fn v3(v: &nalgebra::Vector3<f64>) -> Vector3Msg {
@@ -73,9 +76,9 @@ impl BagWriter {
         metadata: &BTreeMap<String, String>,
         every: usize,
     ) -> Result<Self, BagError> {
-        let err = |e: &dyn std::fmt::Display| BagError::Write {
+        let err = |e: &dyn std::error::Error| BagError::Write {
             path: path.display().to_string(),
-            message: e.to_string(),
+            message: with_causes(e),
         };
         let tmp = PathBuf::from(format!("{}.tmp", path.display()));
         let file = File::create(&tmp).map_err(|e| err(&e))?;
@@ -124,6 +127,10 @@ impl BagWriter {
                 belly,
                 controller,
             },
+            unfinished: Unfinished {
+                tmp: tmp.clone(),
+                keep: false,
+            },
             tmp,
             path: path.to_path_buf(),
             every: every.max(1),
@@ -157,7 +164,7 @@ impl BagWriter {
             .write_to_known_channel(&header, &data)
             .map_err(|e| BagError::Write {
                 path: self.path.display().to_string(),
-                message: e.to_string(),
+                message: with_causes(&e),
             })
     }
 
@@ -243,12 +250,39 @@ impl BagWriter {
 
     /// Writes the summary (statistics, indexes) and moves the file into place.
     pub fn finish(mut self) -> Result<(), BagError> {
-        let err = |e: &dyn std::fmt::Display, path: &Path| BagError::Write {
+        let err = |e: &dyn std::error::Error, path: &Path| BagError::Write {
             path: path.display().to_string(),
-            message: e.to_string(),
+            message: with_causes(e),
         };
         self.writer.finish().map_err(|e| err(&e, &self.path))?;
-        drop(self.writer);
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| err(&e, &self.path))
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| err(&e, &self.path))?;
+        self.unfinished.keep = true;
+        Ok(())
+    }
+}
+
+/// `e` and its causes (the MCAP writer's "I/O error" wraps the operating system's reason,
+/// such as a full disk), joined by ": ".
+fn with_causes(e: &dyn std::error::Error) -> String {
+    let mut message = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        message.push_str(&format!(": {c}"));
+        cause = c.source();
+    }
+    message
+}
+
+/// Removes the temporary file of a bag that was not finished, when dropped.
+struct Unfinished {
+    tmp: PathBuf,
+    keep: bool,
+}
+
+impl Drop for Unfinished {
+    fn drop(&mut self) {
+        if !self.keep {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
     }
 }

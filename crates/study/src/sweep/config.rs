@@ -1,7 +1,7 @@
 //! The sweep's configuration: plain data read from TOML (the embedded default is
 //! `configs/sweep.toml`), validated before any run starts.
 
-use glissade_model::{ActuatorPreset, RunSetup, WalkPreset};
+use glissade_model::{ActuatorPreset, RunSetup, Scenario, ScenarioConfig, WalkPreset};
 use serde::{Deserialize, Serialize};
 
 use crate::granular_run::GranularOptions;
@@ -231,12 +231,13 @@ impl SweepConfig {
         if !(self.distance_m.is_finite() && self.distance_m > 0.0 && self.distance_m <= 20.0) {
             return invalid("distance_m", self.distance_m.to_string(), "0 < d <= 20 m");
         }
-        if !(self.gravity_mps2.is_finite() && self.gravity_mps2 > 0.0) {
-            return invalid(
-                "gravity_mps2",
-                self.gravity_mps2.to_string(),
-                "a positive value in m/s^2",
-            );
+        // The scenario owns the physical ranges: gravity is checked there, once.
+        let scenario = ScenarioConfig {
+            gravity_mps2: self.gravity_mps2,
+            ..ScenarioConfig::default()
+        };
+        if let Err(e) = Scenario::new(scenario) {
+            return Err(ConfigError::Parse(e.to_string()));
         }
         self.walk.validate()?;
         self.slide.validate()?;

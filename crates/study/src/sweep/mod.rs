@@ -5,6 +5,7 @@
 //! - [`plan`]: every run of a configuration, with its stable identifier.
 
 pub mod config;
+pub mod folder_lock;
 pub mod plan;
 
 use std::path::{Path, PathBuf};
@@ -23,6 +24,7 @@ use crate::rigid_run::{BagLog, run_rigid};
 use crate::run_config::ControllerParams;
 use crate::run_record::{RunRecord, RunStatus};
 use config::SweepConfig;
+use folder_lock::FolderLock;
 use plan::{PlannedRun, plan};
 
 /// A finished run as saved: the plan's identity plus the record.
@@ -117,6 +119,23 @@ pub fn run_sweep(
     check_folder(config, options)?;
     let runs_dir = runs_dir(&options.out);
     std::fs::create_dir_all(&runs_dir).map_err(StudyError::io(&runs_dir))?;
+    let lock = FolderLock::acquire(&options.out)?;
+    if let Some(pid) = lock.took_over_from {
+        note_resume(
+            &options.out,
+            &format!("took over the stale lock of process {pid}"),
+        )?;
+    }
+    remove_partial_files(&runs_dir)?;
+    let damaged = damaged_records(config, &runs_dir);
+    for (id, why) in &damaged {
+        let path = record_path(&runs_dir, id);
+        std::fs::remove_file(&path).map_err(StudyError::io(&path))?;
+        note_resume(
+            &options.out,
+            &format!("re-running {id}: its record was {why}"),
+        )?;
+    }
     if options.keep_logs {
         let logs = options.out.join("logs");
         std::fs::create_dir_all(&logs).map_err(StudyError::io(&logs))?;
@@ -161,6 +180,49 @@ pub fn run_sweep(
     progress.finish();
     results.into_iter().collect::<Result<Vec<()>, _>>()?;
     Ok(pending.len())
+}
+
+/// The saved records of `config`'s plan that cannot be read back (truncated by a crash, or
+/// corrupt), with the reason.
+fn damaged_records(config: &SweepConfig, runs_dir: &Path) -> Vec<(String, String)> {
+    plan(config)
+        .into_iter()
+        .filter_map(|run| {
+            let path = record_path(runs_dir, &run.id);
+            let text = std::fs::read_to_string(&path).ok()?;
+            serde_json::from_str::<SavedRun>(&text)
+                .err()
+                .map(|e| (run.id, format!("unreadable ({e})")))
+        })
+        .collect()
+}
+
+/// Removes the temporary files of records a killed sweep was writing (a record is written to
+/// `<id>.json.tmp` and renamed; the rename is what makes it count).
+fn remove_partial_files(runs_dir: &Path) -> Result<(), StudyError> {
+    let entries = std::fs::read_dir(runs_dir).map_err(StudyError::io(runs_dir))?;
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.extension().is_some_and(|e| e == "tmp") {
+            std::fs::remove_file(&path).map_err(StudyError::io(&path))?;
+        }
+    }
+    Ok(())
+}
+
+/// Name of the file that lists what resumes repaired (read by `summary.md`).
+pub const RESUME_LOG: &str = "resume.log";
+
+/// Appends `line` to the folder's resume log.
+fn note_resume(out: &Path, line: &str) -> Result<(), StudyError> {
+    use std::io::Write;
+    let path = out.join(RESUME_LOG);
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .map_err(StudyError::io(&path))?;
+    writeln!(file, "{line}").map_err(StudyError::io(&path))
 }
 
 /// Granular beds are generated once per slope, before the replays that share them.
