@@ -4,7 +4,8 @@
 //! flips, truncations, splices, and duplicated or deleted lines or chunks; no mutation grows
 //! a file beyond twice its size, so every case is bounded. A reader must return a value or an
 //! error with a message, never panic. `GLISSADE_FUZZ_CASES` sets the cases per reader
-//! (default 5000).
+//! (default 5000); with `GLISSADE_FUZZ_DUMP` set, each case is first written to
+//! `/tmp/fuzz-<reader>-last.bin`, so that a case that aborts the process can be inspected.
 
 mod common;
 
@@ -97,6 +98,9 @@ fn fuzz(name: &str, valid: &[u8], text: bool, read: &dyn Fn(&[u8]) -> Result<(),
     let started = Instant::now();
     for case in 0..cases() {
         let bytes = mutate(valid, &mut rng, text);
+        if std::env::var("GLISSADE_FUZZ_DUMP").is_ok() {
+            std::fs::write(format!("/tmp/fuzz-{name}-last.bin"), &bytes).expect("dump");
+        }
         match catch_unwind(AssertUnwindSafe(|| read(&bytes))) {
             Ok(Ok(())) => accepted += 1,
             Ok(Err(message)) => {

@@ -5,7 +5,6 @@ mod common;
 
 use common::glissade;
 
-
 #[test]
 fn bad_configuration_is_rejected_before_any_run() {
     let dir = std::env::temp_dir().join(format!("glissade-cli-{}", std::process::id()));

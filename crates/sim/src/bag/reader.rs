@@ -61,16 +61,20 @@ fn check_chunks(bytes: &[u8]) -> Result<(), String> {
         if op == FOOTER {
             break;
         }
-        let Some(body) = usize::try_from(length)
+        let start = at + 9;
+        let end = usize::try_from(length)
             .ok()
-            .and_then(|l| bytes.get(at + 9..(at + 9).checked_add(l)?))
-        else {
+            .and_then(|l| start.checked_add(l))
+            .filter(|&end| end <= bytes.len());
+        if op == CHUNK {
+            // A chunk that claims to run past the end is still read by mcap as far as it
+            // goes: check what there is of it.
+            check_chunk(bytes.get(start..end.unwrap_or(bytes.len())).unwrap_or(&[]))?;
+        }
+        let Some(end) = end else {
             break; // a truncated record: mcap reports it
         };
-        if op == CHUNK {
-            check_chunk(body)?;
-        }
-        at += 9 + body.len();
+        at = end;
     }
     Ok(())
 }
