@@ -12,8 +12,9 @@ use crate::error::StudyError;
 #[derive(Debug)]
 pub struct FolderLock {
     path: PathBuf,
-    /// The process id of a stale lock that was taken over, if any.
-    pub took_over_from: Option<u32>,
+    /// The owner of a stale lock that was taken over, in words (`process 1234`, or `an
+    /// unreadable lock`), if one was.
+    pub took_over_from: Option<String>,
 }
 
 /// Whether process `pid` is running (Linux: it has a `/proc` entry).
@@ -52,7 +53,10 @@ impl FolderLock {
                         }
                         // Stale (its process is gone) or unreadable: take it over.
                         _ => {
-                            took_over_from = owner.or(Some(0));
+                            took_over_from = Some(owner.map_or_else(
+                                || "an unreadable lock".to_string(),
+                                |pid| format!("process {pid}"),
+                            ));
                             std::fs::remove_file(&path).map_err(StudyError::io(&path))?;
                         }
                     }
@@ -89,7 +93,7 @@ mod tests {
         // A lock of a process that is gone is stale.
         std::fs::write(dir.join("sweep.lock"), "4000000000\n").expect("lock");
         let lock = FolderLock::acquire(&dir).expect("stale lock taken over");
-        assert_eq!(lock.took_over_from, Some(4_000_000_000));
+        assert_eq!(lock.took_over_from.as_deref(), Some("process 4000000000"));
         drop(lock);
         assert!(!dir.join("sweep.lock").exists(), "released on drop");
         let _ = std::fs::remove_dir_all(&dir);

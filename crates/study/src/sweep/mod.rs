@@ -120,10 +120,10 @@ pub fn run_sweep(
     let runs_dir = runs_dir(&options.out);
     std::fs::create_dir_all(&runs_dir).map_err(StudyError::io(&runs_dir))?;
     let lock = FolderLock::acquire(&options.out)?;
-    if let Some(pid) = lock.took_over_from {
+    if let Some(owner) = &lock.took_over_from {
         note_resume(
             &options.out,
-            &format!("took over the stale lock of process {pid}"),
+            &format!("took over the stale lock of {owner}"),
         )?;
     }
     remove_partial_files(&runs_dir)?;
