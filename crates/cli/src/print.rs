@@ -31,6 +31,7 @@ pub fn print_cot(result: &RunCot, json: bool) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Long on purpose: one printed line per record field, in the record's order.
 fn print_table(r: &RunRecord) {
     let cond = &r.conditions;
     let cot = r.cot.map_or("-".to_string(), |c| format!("{c:.4}"));

@@ -13,6 +13,7 @@
 //! This crate never names a physics engine: a controller that depends on it alone cannot
 //! reach the simulator.
 
+mod actuator_reading;
 pub mod actuators;
 pub mod composite;
 pub mod kinematics;

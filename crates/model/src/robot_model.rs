@@ -7,11 +7,12 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::actuator_reading::read_joint_dynamics;
 use crate::actuators::{ActuatorPreset, JointDynamics};
 use crate::kinematics::LegGeometry;
 use crate::leg::{Leg, LegJoint, NUM_JOINTS};
 use crate::model_error::ModelError;
-use crate::urdf_reading::{check_root, read_joint_dynamics, read_leg, read_shell, validate_links};
+use crate::urdf_reading::{check_root, read_leg, read_shell, validate_links};
 
 /// Name of the root link (the floating base).
 pub const TRUNK_LINK: &str = "trunk";

@@ -187,6 +187,8 @@ fn mean_torso_force(samples: &[ReplaySample]) -> Vector3<f64> {
 
 /// Replays `source` on the bed of `options`; `progress(stage, fraction)` reports the bed
 /// preparation ("bed") and the replay ("replay").
+///
+/// Long on purpose: bed, replay, table, record and summary, one sequence.
 pub fn replay_granular(
     model: &RobotModel,
     source: &RigidSource,

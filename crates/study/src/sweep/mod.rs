@@ -5,6 +5,7 @@
 //! - [`plan`]: every run of a configuration, with its stable identifier.
 
 pub mod config;
+mod config_checks;
 pub mod folder_lock;
 pub mod plan;
 
@@ -111,6 +112,8 @@ fn check_folder(config: &SweepConfig, options: &SweepOptions) -> Result<(), Stud
 }
 
 /// Runs the sweep; returns the number of runs done by this invocation.
+///
+/// Long on purpose: folder, lock, repairs, plan, beds and the parallel runs, one sequence.
 pub fn run_sweep(
     config: &SweepConfig,
     options: &SweepOptions,

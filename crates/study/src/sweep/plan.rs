@@ -43,6 +43,8 @@ fn setup_tag(setup: &RunSetup, main: &RunSetup) -> String {
 
 /// Every run of `config`: walking (each setup), sliding (each actuator preset), then the
 /// granular replays (the main setup).
+///
+/// Long on purpose: the plan's blocks (walking, sliding, granular) in their fixed order.
 pub fn plan(config: &SweepConfig) -> Vec<PlannedRun> {
     let walk_setups = config.walk_setups();
     let slide_setups = config.slide_setups();
