@@ -101,7 +101,12 @@ fn killed_resumed_and_repaired_sweeps_give_the_uninterrupted_tables() {
         .arg(&shared)
         .spawn()
         .expect("spawn");
-    std::thread::sleep(Duration::from_millis(500));
+    // The second starts once the first holds the folder's lock (polled, not timed).
+    while !shared.join("sweep.lock").exists() {
+        let ended = first.try_wait().expect("first sweep").is_some();
+        assert!(!ended, "the first sweep ended before it took the lock");
+        std::thread::sleep(Duration::from_millis(10));
+    }
     let second = sweep(&shared, true);
     assert_eq!(second.status.code(), Some(2));
     assert!(

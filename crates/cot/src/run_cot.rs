@@ -5,7 +5,7 @@
 //! (P_k + P_{k+1}) / 2 (t_{k+1} - t_k) with P = sum_i |tau_i qdot_i|.
 
 use glissade_model::leg_dynamics::{leg_coriolis_torque, leg_gravity_torque, leg_mass_matrix};
-use glissade_model::{Leg, NUM_JOINTS, RobotModel};
+use glissade_model::{JointDynamics, Leg, NUM_JOINTS, RobotModel};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -166,13 +166,7 @@ pub fn reconstruct(
                     + leg_coriolis_torque(model, leg, &q, &qd)
                     + leg_gravity_torque(model, leg, &q, &r.gravity_base);
                 let losses = Vector3::from_fn(|j, _| {
-                    let a = &model.joint_dynamics()[k + j];
-                    let sign = if qd[j].abs() > STICKING_SPEED {
-                        qd[j].signum()
-                    } else {
-                        0.0
-                    };
-                    a.armature * qddot[j] + a.damping * qd[j] + a.friction * sign
+                    model.joint_dynamics()[k + j].motor_share(qd[j], qddot[j])
                 });
                 out[k..k + 3].copy_from_slice((contact + free + losses).as_slice());
             }
@@ -181,9 +175,6 @@ pub fn reconstruct(
         .collect();
     (tau, qdot)
 }
-
-/// Below this joint speed a joint with Coulomb friction counts as sticking, rad/s.
-const STICKING_SPEED: f64 = 1e-3;
 
 /// CoT from the Cartesian signals (the granular-replay path), with the joint losses of
 /// `model`'s actuators in the breakdown.
@@ -202,13 +193,7 @@ pub fn cartesian_cot(
             .map(|w| std::array::from_fn(|i| torque(i, w[i])))
             .collect()
     };
-    let friction = loss(&|i, w| {
-        if w.abs() > STICKING_SPEED {
-            dynamics[i].friction * w.signum()
-        } else {
-            0.0
-        }
-    });
+    let friction = loss(&|i, w| dynamics[i].friction * JointDynamics::slip_sign(w));
     let damping = loss(&|i, w| dynamics[i].damping * w);
     Ok(RunCot {
         friction_heat_j: Some(joint_energy(&time, &friction, &qdot).map_err(energy_error)?),

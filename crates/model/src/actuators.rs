@@ -21,7 +21,26 @@ pub struct JointDynamics {
     pub friction: f64,
 }
 
+/// Below this joint speed a joint with Coulomb friction counts as sticking, rad/s.
+pub const STICKING_SPEED: f64 = 1e-3;
+
 impl JointDynamics {
+    /// The direction its Coulomb friction opposes at `qdot`: the sign of `qdot` while the
+    /// joint slips, 0 while it sticks (|qdot| <= [`STICKING_SPEED`]).
+    pub fn slip_sign(qdot: f64) -> f64 {
+        if qdot.abs() > STICKING_SPEED {
+            qdot.signum()
+        } else {
+            0.0
+        }
+    }
+
+    /// The torque the motor spends on its own actuator at `qdot` and `qddot`: the rotor's
+    /// inertia, the damping and the slipping friction, `I_a qddot + b qdot + F_s sign(qdot)`.
+    pub fn motor_share(&self, qdot: f64, qddot: f64) -> f64 {
+        self.armature * qddot + self.damping * qdot + self.friction * Self::slip_sign(qdot)
+    }
+
     /// Every figure zero: an ideal joint.
     pub const IDEAL: JointDynamics = JointDynamics {
         armature: 0.0,
@@ -43,20 +62,12 @@ pub enum ActuatorPreset {
 }
 
 impl ActuatorPreset {
-    /// Both presets.
-    pub const ALL: [ActuatorPreset; 2] = [ActuatorPreset::Identified, ActuatorPreset::Ideal];
-
     /// The preset's name in tables and on the command line.
     pub fn label(self) -> &'static str {
         match self {
             ActuatorPreset::Identified => "identified",
             ActuatorPreset::Ideal => "ideal",
         }
-    }
-
-    /// The preset named `label`.
-    pub fn from_label(label: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|p| p.label() == label)
     }
 }
 

@@ -28,7 +28,7 @@ pub mod scenario;
 pub mod start_state;
 mod urdf_reading;
 
-pub use actuators::{ActuatorPreset, JointDynamics};
+pub use actuators::{ActuatorPreset, JointDynamics, STICKING_SPEED};
 pub use kinematics::{LegGeometry, Unreachable};
 pub use leg::{Leg, LegJoint, NUM_JOINTS, joint_name};
 pub use mode::{Mode, RunSetup, WalkPreset};

@@ -19,9 +19,6 @@ pub enum Mode {
 }
 
 impl Mode {
-    /// Every mode, in table order.
-    pub const ALL: [Mode; 3] = [Mode::Slide, Mode::Walk, Mode::SlideGranular];
-
     /// The mode's name in tables and logs.
     pub fn label(self) -> &'static str {
         match self {
@@ -29,11 +26,6 @@ impl Mode {
             Mode::Walk => "walk",
             Mode::SlideGranular => "slide-granular",
         }
-    }
-
-    /// The mode named `label` (the inverse of [`Mode::label`]).
-    pub fn from_label(label: &str) -> Option<Mode> {
-        Mode::ALL.into_iter().find(|m| m.label() == label)
     }
 }
 
@@ -108,17 +100,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn labels_round_trip_and_match_serde() {
-        for mode in Mode::ALL {
-            assert_eq!(Mode::from_label(mode.label()), Some(mode));
-            let json = serde_json_like(mode);
-            assert_eq!(json, mode.label());
+    fn labels_match_the_serde_names() {
+        for mode in [Mode::Slide, Mode::Walk, Mode::SlideGranular] {
+            assert_eq!(serde_name(mode), mode.label());
         }
-        assert_eq!(Mode::from_label("crawl"), None);
     }
 
     /// The serde name of `mode`, read through the TOML serializer (a dev-dependency).
-    fn serde_json_like(mode: Mode) -> String {
+    fn serde_name(mode: Mode) -> String {
         #[derive(Serialize)]
         struct Wrap {
             mode: Mode,

@@ -22,9 +22,6 @@ use glissade_model::robot_model::RobotModel;
 use glissade_model::scenario::Scenario;
 use glissade_model::start_state::StartState;
 
-/// Below this joint speed a joint with Coulomb friction counts as sticking, rad/s.
-const STICKING_SPEED: f64 = 1e-3;
-
 /// Why a world could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
@@ -346,8 +343,9 @@ impl World {
             state.qdot[i] = mb.joint_velocity(link)[0] as f64;
             let actuator = &self.actuators[i];
             state.tau_damping[i] = -actuator.damping * state.qdot[i];
-            state.tau_friction[i] = if state.qdot[i].abs() > STICKING_SPEED {
-                -actuator.friction * state.qdot[i].signum()
+            let slip = JointDynamics::slip_sign(state.qdot[i]);
+            state.tau_friction[i] = if slip != 0.0 {
+                -actuator.friction * slip
             } else {
                 -self.applied[i].clamp(-actuator.friction, actuator.friction)
             };
