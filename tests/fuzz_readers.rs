@@ -220,3 +220,17 @@ fn the_bed_cache_reader_survives_mutations() {
             .map_err(|e| e.to_string())
     });
 }
+
+/// The mutation that aborted the process inside polars (a data page claiming a negative
+/// number of values, read as 2^64 - n) is refused by the layout check, with the count named.
+#[test]
+fn a_page_claiming_negative_values_is_refused_before_polars() {
+    let bytes = include_bytes!("fixtures/parquet_negative_page_count.parquet").to_vec();
+    let error = glissade::cot::parquet_layout::check_parquet_layout(bytes.clone())
+        .expect_err("the layout check must refuse the file");
+    assert!(error.contains("count -"), "{error}");
+    let message = read_frame_bytes(bytes, true, "bad.parquet")
+        .expect_err("the reader must refuse the file")
+        .to_string();
+    assert!(message.contains("bad.parquet") && message.contains("count -"), "{message}");
+}

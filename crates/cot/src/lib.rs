@@ -10,6 +10,7 @@
 
 pub mod crossing;
 pub mod energy;
+pub mod parquet_layout;
 pub mod run_cot;
 pub mod signals;
 pub mod stats;

@@ -17,6 +17,7 @@ use glissade_model::{Leg, NUM_JOINTS};
 use nalgebra::Vector3;
 use polars::prelude::*;
 
+use crate::parquet_layout::check_parquet_layout;
 use crate::table_error::TableError;
 
 /// One row of the signal table.
@@ -350,15 +351,17 @@ pub fn write_frame(frame: &mut DataFrame, path: &Path) -> Result<(), TableError>
     written
 }
 
-/// Reads a Parquet table. polars 0.52's Parquet reader panics on some corrupt files (an
-/// out-of-range slice while it maps a column chunk, found by `tests/fuzz_readers.rs`): the
+/// Reads a Parquet table. Its layout is checked first ([`check_parquet_layout`]): polars 0.52
+/// aborts the process on some impossible counts. polars also panics on other corrupt files
+/// (an out-of-range slice while it maps a column chunk, found by `tests/fuzz_readers.rs`): the
 /// panic is caught here and reported as the corrupt file it is.
-fn read_parquet_guarded<R: polars::io::mmap::MmapBytesReader>(
-    reader: R,
-    path: &Path,
-) -> Result<DataFrame, TableError> {
+fn read_parquet_guarded(bytes: Vec<u8>, path: &Path) -> Result<DataFrame, TableError> {
     let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        ParquetReader::new(reader).finish()
+        check_parquet_layout(bytes.clone())
+            .map_err(|reason| format!("corrupt Parquet file: {reason}"))?;
+        ParquetReader::new(std::io::Cursor::new(bytes))
+            .finish()
+            .map_err(|e| e.to_string())
     }));
     match read {
         Ok(frame) => frame.map_err(|e| io_error(path, e)),
@@ -376,23 +379,21 @@ pub fn read_frame_bytes(
     parquet: bool,
     name: &str,
 ) -> Result<DataFrame, TableError> {
-    let cursor = std::io::Cursor::new(bytes);
-    let result = if parquet {
-        return read_parquet_guarded(cursor, Path::new(name));
-    } else {
-        CsvReadOptions::default()
-            .with_has_header(true)
-            .into_reader_with_file_handle(cursor)
-            .finish()
-    };
-    result.map_err(|e| io_error(Path::new(name), e))
+    if parquet {
+        return read_parquet_guarded(bytes, Path::new(name));
+    }
+    CsvReadOptions::default()
+        .with_has_header(true)
+        .into_reader_with_file_handle(std::io::Cursor::new(bytes))
+        .finish()
+        .map_err(|e| io_error(Path::new(name), e))
 }
 
 /// Reads a CSV or Parquet file (by extension) into a frame.
 pub fn read_frame(path: &Path) -> Result<DataFrame, TableError> {
     if is_parquet(path) {
-        let file = std::fs::File::open(path).map_err(|e| io_error(path, e))?;
-        read_parquet_guarded(file, path)
+        let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
+        read_parquet_guarded(bytes, path)
     } else {
         CsvReadOptions::default()
             .with_has_header(true)
