@@ -62,6 +62,56 @@ fn concat_rb_mass_matrix(
     result
 }
 
+/// `m[ranges, ranges] += jᵀ · mid · j` restricted to the columns of `j` listed in `ranges`,
+/// where every other column of `j` is zero. It performs, element for element, the same
+/// floating-point operations as `m.quadform(1.0, mid, j, 1.0)` (one `gemv` of `mid` with a
+/// column of `j`, then one dot product per entry) and skips only the entries that would
+/// receive an exact zero: the result is bitwise identical to the dense product.
+fn quadform_on_dofs(
+    m: &mut DMatrix<Real>,
+    mid: &SMatrix<Real, SPATIAL_DIM, SPATIAL_DIM>,
+    j: &Jacobian<Real>,
+    ranges: &[core::ops::Range<usize>],
+) {
+    let mut work = SVector::<Real, SPATIAL_DIM>::zeros();
+    for cols in ranges {
+        for col in cols.clone() {
+            work.gemv(1.0, mid, &j.column(col), 0.0);
+            for rows in ranges {
+                m.column_mut(col).rows_mut(rows.start, rows.len()).gemv_tr(
+                    1.0,
+                    &j.columns(rows.start, rows.len()),
+                    &work,
+                    1.0,
+                );
+            }
+        }
+    }
+}
+
+/// `m[ranges, ranges] += aᵀ · b` where the columns of `a` and `b` outside `ranges` are zero;
+/// bitwise identical to `m.gemm_tr(1.0, a, b, 1.0)` for the same reason as
+/// [`quadform_on_dofs`] (nalgebra's `gemm_tr` is one `gemv_tr` per column).
+fn gemm_tr_on_dofs(
+    m: &mut DMatrix<Real>,
+    a: &Jacobian<Real>,
+    b: &Jacobian<Real>,
+    ranges: &[core::ops::Range<usize>],
+) {
+    for cols in ranges {
+        for col in cols.clone() {
+            for rows in ranges {
+                m.column_mut(col).rows_mut(rows.start, rows.len()).gemv_tr(
+                    1.0,
+                    &a.columns(rows.start, rows.len()),
+                    &b.column(col),
+                    1.0,
+                );
+            }
+        }
+    }
+}
+
 /// A holonomic coupling between two generalized coordinates of a single
 /// [`Multibody`], `q2 = coeff · q1 + offset`, enforced as a velocity-level
 /// equality constraint. This is how MuJoCo's `<equality><joint>` (a polynomial
@@ -105,6 +155,9 @@ pub struct Multibody {
     pub(crate) accelerations: DVector,
 
     body_jacobians: Vec<Jacobian<Real>>,
+    /// For each link, the generalized-coordinate ranges of its ancestors' joints and its own
+    /// (merged where contiguous): the only columns of its body Jacobian that can be non-zero.
+    ancestor_dofs: Vec<Vec<core::ops::Range<usize>>>,
     // NOTE: the mass matrices are dimensioned based on the non-kinematic degrees of
     //       freedoms only. The `Self::augmented_mass_permutation` sequence can be used to
     //       move dofs from/to a format that matches the augmented mass.
@@ -156,6 +209,7 @@ impl Multibody {
             frictions: DVector::zeros(0),
             accelerations: DVector::zeros(0),
             body_jacobians: Vec::new(),
+            ancestor_dofs: Vec::new(),
             augmented_mass: DMatrix::zeros(0, 0),
             inv_augmented_mass: LU::new(DMatrix::zeros(0, 0)),
             acc_augmented_mass: DMatrix::zeros(0, 0),
@@ -765,7 +819,32 @@ impl Multibody {
         }
     }
 
+    /// Recomputes [`Self::ancestor_dofs`]. Links are stored parents first, so a link's ranges
+    /// are its parent's followed by its own joint's. Buffers are reused: no allocation once
+    /// the multibody's topology is stable.
+    fn update_ancestor_dofs(&mut self) {
+        self.ancestor_dofs.resize_with(self.links.len(), Vec::new);
+        for i in 0..self.links.len() {
+            let link = &self.links[i];
+            let own = link.assembly_id..link.assembly_id + link.joint.ndofs();
+            let (before, after) = self.ancestor_dofs.split_at_mut(i);
+            let ranges = &mut after[0];
+            ranges.clear();
+            if i != 0 {
+                ranges.extend(before[link.parent_internal_id].iter().cloned());
+            }
+            if own.is_empty() {
+                continue;
+            }
+            match ranges.last_mut() {
+                Some(last) if last.end == own.start => last.end = own.end,
+                _ => ranges.push(own),
+            }
+        }
+    }
+
     fn update_body_jacobians(&mut self) {
+        self.update_ancestor_dofs();
         for i in 0..self.links.len() {
             let link = &self.links[i];
 
@@ -887,10 +966,21 @@ impl Multibody {
             let rb_mass_matrix_wo_gyro = concat_rb_mass_matrix(rb_mass, rb_inertia.into());
             #[allow(clippy::useless_conversion)] // Needed in 3D, no-op in 2D
             let rb_mass_matrix = concat_rb_mass_matrix(rb_mass, augmented_inertia.into());
-            self.augmented_mass
-                .quadform(1.0, &rb_mass_matrix_wo_gyro, body_jacobian, 1.0);
-            self.acc_augmented_mass
-                .quadform(1.0, &rb_mass_matrix, body_jacobian, 1.0);
+            // The body Jacobian is zero outside the link's ancestor DoFs (6 + 3 of 18 for a
+            // quadruped's calf): the products skip those columns, with identical results.
+            let dofs = &self.ancestor_dofs[i];
+            quadform_on_dofs(
+                &mut self.augmented_mass,
+                &rb_mass_matrix_wo_gyro,
+                body_jacobian,
+                dofs,
+            );
+            quadform_on_dofs(
+                &mut self.acc_augmented_mass,
+                &rb_mass_matrix,
+                body_jacobian,
+                dofs,
+            );
 
             /*
              *
@@ -901,6 +991,10 @@ impl Multibody {
             let rb_j_w = rb_j.fixed_rows::<ANG_DIM>(DIM);
 
             let ndofs = link.joint.ndofs();
+            // Every matrix below is zero outside the link's ancestor DoFs: the products run on
+            // those columns only (nalgebra computes a 3-row product column by column, so the
+            // results are the same to the bit).
+            let dofs = &self.ancestor_dofs[i];
 
             if i != 0 {
                 let parent_id = link.parent_internal_id;
@@ -918,28 +1012,60 @@ impl Multibody {
 
                 // [c1 - c0].gcross() * (JDot + JDot/u * qdot)"
                 let shift_cross_tr = vect_to_na(link.shift02).gcross_matrix_tr();
-                coriolis_v.gemm(1.0, &shift_cross_tr, parent_coriolis_w, 1.0);
+                for r in dofs {
+                    coriolis_v.columns_mut(r.start, r.len()).gemm(
+                        1.0,
+                        &shift_cross_tr,
+                        &parent_coriolis_w.columns(r.start, r.len()),
+                        1.0,
+                    );
+                }
 
                 // JDot (but the 2.0 originates from the sum of two identical terms in JDot and JDot/u * gdot)
                 let dvel_cross = vect_to_na(
                     rb.vels.angvel.gcross(link.shift02) + 2.0 * link.joint_velocity.linvel,
                 )
                 .gcross_matrix_tr();
-                coriolis_v.gemm(1.0, &dvel_cross, &parent_j_w, 1.0);
+                for r in dofs {
+                    coriolis_v.columns_mut(r.start, r.len()).gemm(
+                        1.0,
+                        &dvel_cross,
+                        &parent_j_w.columns(r.start, r.len()),
+                        1.0,
+                    );
+                }
 
                 // JDot/u * qdot
-                coriolis_v.gemm(
-                    1.0,
-                    &vect_to_na(link.joint_velocity.linvel).gcross_matrix_tr(),
-                    &parent_j_w,
-                    1.0,
-                );
-                coriolis_v.gemm(1.0, &(parent_w * shift_cross_tr), &parent_j_w, 1.0);
+                let joint_linvel_cross = vect_to_na(link.joint_velocity.linvel).gcross_matrix_tr();
+                for r in dofs {
+                    coriolis_v.columns_mut(r.start, r.len()).gemm(
+                        1.0,
+                        &joint_linvel_cross,
+                        &parent_j_w.columns(r.start, r.len()),
+                        1.0,
+                    );
+                }
+                let parent_w_shift_cross = parent_w * shift_cross_tr;
+                for r in dofs {
+                    coriolis_v.columns_mut(r.start, r.len()).gemm(
+                        1.0,
+                        &parent_w_shift_cross,
+                        &parent_j_w.columns(r.start, r.len()),
+                        1.0,
+                    );
+                }
 
                 #[cfg(feature = "dim3")]
                 {
                     let vel_wrt_joint_w = vect_to_na(link.joint_velocity.angvel).gcross_matrix();
-                    coriolis_w.gemm(-1.0, &vel_wrt_joint_w, &parent_j_w, 1.0);
+                    for r in dofs {
+                        coriolis_w.columns_mut(r.start, r.len()).gemm(
+                            -1.0,
+                            &vel_wrt_joint_w,
+                            &parent_j_w.columns(r.start, r.len()),
+                            1.0,
+                        );
+                    }
                 }
 
                 // JDot (but the 2.0 originates from the sum of two identical terms in JDot and JDot/u * gdot)
@@ -975,19 +1101,37 @@ impl Multibody {
             {
                 // [c3 - c2].gcross() * (JDot + JDot/u * qdot)
                 let shift_cross_tr = vect_to_na(link.shift23).gcross_matrix_tr();
-                coriolis_v.gemm(1.0, &shift_cross_tr, coriolis_w, 1.0);
+                for r in dofs {
+                    coriolis_v.columns_mut(r.start, r.len()).gemm(
+                        1.0,
+                        &shift_cross_tr,
+                        &coriolis_w.columns(r.start, r.len()),
+                        1.0,
+                    );
+                }
 
                 // JDot
                 let dvel_cross = vect_to_na(rb.vels.angvel.gcross(link.shift23)).gcross_matrix_tr();
-                coriolis_v.gemm(1.0, &dvel_cross, &rb_j_w, 1.0);
+                for r in dofs {
+                    coriolis_v.columns_mut(r.start, r.len()).gemm(
+                        1.0,
+                        &dvel_cross,
+                        &rb_j_w.columns(r.start, r.len()),
+                        1.0,
+                    );
+                }
 
                 // JDot/u * qdot
-                coriolis_v.gemm(
-                    1.0,
-                    &(SimdAngVector::<Real>::from(rb.vels.angvel).gcross_matrix() * shift_cross_tr),
-                    &rb_j_w,
-                    1.0,
-                );
+                let w_shift_cross =
+                    SimdAngVector::<Real>::from(rb.vels.angvel).gcross_matrix() * shift_cross_tr;
+                for r in dofs {
+                    coriolis_v.columns_mut(r.start, r.len()).gemm(
+                        1.0,
+                        &w_shift_cross,
+                        &rb_j_w.columns(r.start, r.len()),
+                        1.0,
+                    );
+                }
             }
 
             let coriolis_v = &mut self.coriolis_v[i];
@@ -998,11 +1142,13 @@ impl Multibody {
              */
             {
                 let mut i_coriolis_dt_v = self.i_coriolis_dt.fixed_rows_mut::<DIM>(0);
-                i_coriolis_dt_v.copy_from(coriolis_v);
                 let rb_mass_dt = vect_to_na(rb_mass * dt);
-                i_coriolis_dt_v
-                    .column_iter_mut()
-                    .for_each(|mut c| c.component_mul_assign(&rb_mass_dt));
+                for r in dofs {
+                    let mut part = i_coriolis_dt_v.columns_mut(r.start, r.len());
+                    part.copy_from(&coriolis_v.columns(r.start, r.len()));
+                    part.column_iter_mut()
+                        .for_each(|mut c| c.component_mul_assign(&rb_mass_dt));
+                }
             }
 
             #[cfg(feature = "dim2")]
@@ -1014,11 +1160,25 @@ impl Multibody {
             #[cfg(feature = "dim3")]
             {
                 let mut i_coriolis_dt_w = self.i_coriolis_dt.fixed_rows_mut::<ANG_DIM>(DIM);
-                i_coriolis_dt_w.gemm(dt, &mat_to_na(rb_inertia), coriolis_w, 0.0);
+                let inertia = mat_to_na(rb_inertia);
+                for r in dofs {
+                    i_coriolis_dt_w.columns_mut(r.start, r.len()).gemm(
+                        dt,
+                        &inertia,
+                        &coriolis_w.columns(r.start, r.len()),
+                        0.0,
+                    );
+                }
             }
 
-            self.acc_augmented_mass
-                .gemm_tr(1.0, rb_j, &self.i_coriolis_dt, 1.0);
+            // `i_coriolis_dt` holds this link's terms on its ancestor DoFs only (its other
+            // columns are stale): the product reads those columns alone.
+            gemm_tr_on_dofs(
+                &mut self.acc_augmented_mass,
+                rb_j,
+                &self.i_coriolis_dt,
+                &self.ancestor_dofs[i],
+            );
         }
 
         /*

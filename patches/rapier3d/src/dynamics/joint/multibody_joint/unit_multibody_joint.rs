@@ -34,13 +34,20 @@ pub fn unit_joint_limit_constraint(
 
     let dof_j_id = *j_id + dof_id + link.assembly_id;
     jacobians.rows_mut(*j_id, ndofs * 2).fill(0.0);
-    jacobians[dof_j_id] = 1.0;
-    jacobians[dof_j_id + ndofs] = 1.0;
-    multibody
-        .inv_augmented_mass()
-        .solve_mut(&mut jacobians.rows_mut(*j_id + ndofs, ndofs));
-
-    let lhs = jacobians[dof_j_id + ndofs]; // = J^t * M^-1 J
+    let lhs = if min_enabled || max_enabled {
+        jacobians[dof_j_id] = 1.0;
+        jacobians[dof_j_id + ndofs] = 1.0;
+        multibody
+            .inv_augmented_mass()
+            .solve_mut(&mut jacobians.rows_mut(*j_id + ndofs, ndofs));
+        jacobians[dof_j_id + ndofs] // = J^t * M^-1 J
+    } else {
+        // Inside its limits the row's impulse bounds are [-0, 0]: the solver clamps its
+        // impulse to zero whatever the Jacobian, so the row is left zero instead of paying a
+        // mass-matrix solve. The row stays in place (the constraint count is fixed in
+        // advance) and changes no velocity, exactly as before.
+        0.0
+    };
     let impulse_bounds = [
         min_enabled as u32 as Real * -Real::MAX,
         max_enabled as u32 as Real * Real::MAX,

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# MuJoCo side-by-side of `cargo bench --bench physics_step`: one 1 ms step of the Aliengo
+# standing on a 20 degree lunar ramp under a joint PD (see step.py's docstring).
+#
+# Usage: benches/mujoco/run.sh [step.py options, e.g. --steps 20000 --check --noslip 10]
+# Makes a Python venv with MuJoCo from PyPI under target/py-mujoco on first use
+# (GLISSADE_MUJOCO_PYTHON names another interpreter that has `mujoco` instead).
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+repo="$(cd "$here/../.." && pwd)"
+cd "$repo"
+
+python="${GLISSADE_MUJOCO_PYTHON:-}"
+if [[ -z "$python" ]]; then
+    venv="$repo/target/py-mujoco"
+    if [[ ! -x "$venv/bin/python" ]] || ! "$venv/bin/python" -c 'import mujoco' 2>/dev/null; then
+        echo "run.sh: making $venv (pip install mujoco)" >&2
+        python3 -m venv "$venv"
+        "$venv/bin/pip" install --quiet --upgrade pip
+        "$venv/bin/pip" install --quiet mujoco
+    fi
+    python="$venv/bin/python"
+fi
+
+# MuJoCo runs before and after glissade's criterion bench, in the same invocation, so that
+# both see the same machine load; the ratio uses the mean of the two MuJoCo figures.
+mujoco_step() {
+    local out
+    out="$("$python" "$here/step.py" "$@")"
+    echo "$out" >&2
+    sed -n 's/^mujoco_step_us=//p' <<<"$out"
+}
+
+mujoco_before="$(mujoco_step "$@")"
+cargo bench --bench physics_step >&2
+mujoco_after="$(mujoco_step "$@")"
+
+mean_us() {
+    python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["mean"]["point_estimate"] / 1000)' \
+        "target/criterion/$1/new/estimates.json"
+}
+echo
+echo "mujoco_step_us: $mujoco_before (before), $mujoco_after (after)"
+for substeps in 1 2 4; do
+    glissade_us="$(mean_us "physics_step_standing_20deg_${substeps}_substeps")"
+    python3 - "$substeps" "$glissade_us" "$mujoco_before" "$mujoco_after" <<'PY'
+import sys
+substeps, glissade, before, after = sys.argv[1], *map(float, sys.argv[2:])
+mujoco = (before + after) / 2
+print(f"glissade {substeps} substep(s): {glissade:7.2f} us per step, "
+      f"{glissade / mujoco:5.2f} x MuJoCo's {mujoco:.2f} us")
+PY
+done
