@@ -1,6 +1,7 @@
-//! One convex-MPC solve (N = 12, dt = 0.04 s, trot with one diagonal in stance, 20 degree
-//! lunar ramp), alternating between two seeded states so that every solve starts cold from
-//! new data, as in a walking run.
+//! One convex-MPC solve of the default walker (`WalkParams::default()`, the reference preset:
+//! N = 12, dt = 0.02 s; trot, one diagonal in stance for the first half of the horizon, 20
+//! degree lunar ramp), alternating between two seeded states so that every solve starts cold
+//! from new data, as in a walking run.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]

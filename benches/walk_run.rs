@@ -18,6 +18,8 @@ fn walk_run(c: &mut Criterion) {
     let model = RobotModel::aliengo().expect("model");
     let scenario = Scenario::new(ScenarioConfig {
         slope_deg: 20.0,
+        // The sweep's walking runs: the walking mode's default substeps.
+        substeps: Mode::Walk.default_substeps(),
         ..ScenarioConfig::default()
     })
     .expect("scenario");

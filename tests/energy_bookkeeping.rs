@@ -7,8 +7,8 @@
 //! Rapier's multibody integrator is first order: at 1 kHz its energy error for these fast
 //! leg motions is several percent and halves each time the solver substeps double (README,
 //! "Physics fidelity"). The test therefore checks the bookkeeping where it is exact, in the
-//! limit of small substeps (Richardson extrapolation from 2 and 4 substeps), and checks that
-//! the remaining error really is the integrator's first-order error.
+//! limit of small substeps (Richardson extrapolation from 1 and 2 substeps, and from 2 and 4),
+//! and checks that the remaining error really is the integrator's first-order error.
 
 mod common;
 
@@ -77,23 +77,32 @@ fn largest(v: &[f64]) -> f64 {
 #[test]
 fn joint_work_equals_the_change_of_mechanical_energy_in_flight() {
     let model = RobotModel::aliengo().expect("model");
-    let (work, coarse) = balance(&model, 2);
-    let (_, fine) = balance(&model, 4);
+    let (work, one) = balance(&model, 1);
+    let (_, two) = balance(&model, 2);
+    let (_, four) = balance(&model, 4);
     assert!(
         work > 1.0,
         "the test torques must exchange joules ({work} J)"
     );
-    // First-order convergence: halving the substep halves the error (ratio near 0.5).
-    let ratio = largest(&fine) / largest(&coarse);
-    assert!(
-        (0.35..0.65).contains(&ratio),
-        "error ratio {ratio} is not first order"
+    eprintln!(
+        "joint work {work:.3} J; largest balance error {:.3} J at 1 substep, {:.3} J at 2, {:.3} J at 4",
+        largest(&one),
+        largest(&two),
+        largest(&four)
     );
-    let extrapolated: Vec<f64> = fine.iter().zip(&coarse).map(|(f, c)| 2.0 * f - c).collect();
-    assert!(
-        largest(&extrapolated) < 0.01 * work,
-        "extrapolated balance off by {} J against {work} J of joint work (2 substeps: {} J)",
-        largest(&extrapolated),
-        largest(&coarse)
-    );
+    // First-order convergence: halving the substep halves the error (ratio near 0.5), from
+    // 1 to 2 substeps and from 2 to 4.
+    for (coarse, fine, label) in [(&one, &two, "1 -> 2"), (&two, &four, "2 -> 4")] {
+        let ratio = largest(fine) / largest(coarse);
+        assert!(
+            (0.35..0.65).contains(&ratio),
+            "{label} substeps: error ratio {ratio} is not first order"
+        );
+        let extrapolated: Vec<f64> = fine.iter().zip(coarse).map(|(f, c)| 2.0 * f - c).collect();
+        assert!(
+            largest(&extrapolated) < 0.01 * work,
+            "{label} substeps: extrapolated balance off by {} J against {work} J of joint work",
+            largest(&extrapolated)
+        );
+    }
 }

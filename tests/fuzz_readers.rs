@@ -232,5 +232,8 @@ fn a_page_claiming_negative_values_is_refused_before_polars() {
     let message = read_frame_bytes(bytes, true, "bad.parquet")
         .expect_err("the reader must refuse the file")
         .to_string();
-    assert!(message.contains("bad.parquet") && message.contains("count -"), "{message}");
+    assert!(
+        message.contains("bad.parquet") && message.contains("count -"),
+        "{message}"
+    );
 }

@@ -205,6 +205,10 @@ pub struct SweepArgs {
     /// Joint actuators of every run (overrides the configuration's `actuators`).
     #[arg(long, value_enum)]
     pub actuators: Option<ActuatorArg>,
+    /// rapier solver substeps of every run, 1 to 16 (overrides the configuration's
+    /// `walk.substeps` and `slide.substeps`).
+    #[arg(long)]
+    pub substeps: Option<usize>,
 }
 
 /// Arguments of `glissade cot`.
@@ -269,6 +273,10 @@ pub struct RunArgs {
     /// Joint actuators.
     #[arg(long, value_enum, default_value_t = ActuatorArg::Identified)]
     pub actuators: ActuatorArg,
+    /// rapier solver substeps per 1 ms physics step, 1 to 16 (default: the mode's, walking 1
+    /// and sliding 2; README, "Physics fidelity").
+    #[arg(long)]
+    pub substeps: Option<usize>,
     /// Walker preset (walking runs).
     #[arg(long, value_enum, default_value_t = WalkerArg::Reference)]
     pub walker: WalkerArg,

@@ -136,6 +136,10 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     if let Some(actuators) = args.actuators {
         config.actuators = actuators.into();
     }
+    if let Some(substeps) = args.substeps {
+        config.walk.substeps = substeps;
+        config.slide.substeps = substeps;
+    }
     config.validate()?;
     let jobs = args
         .jobs
@@ -221,6 +225,9 @@ fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
         mu_s: args.mu_s,
         seed: args.seed,
         actuators: args.actuators.into(),
+        substeps: args
+            .substeps
+            .unwrap_or_else(|| Mode::from(args.mode).default_substeps()),
         ..ScenarioConfig::default()
     })?;
     let model = builtin_model()?;

@@ -19,6 +19,17 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// rapier solver substeps per 1 ms step that keep the mode's CoT within 1 % of the finer
+    /// setting (README, "Physics fidelity", measured on both grids): walking 1 (0.3 % from 2
+    /// substeps), sliding 2 (1 substep biases the sliding CoT by +3 %; 2 is within 0.2 % of
+    /// 4 on the grid's mean).
+    pub fn default_substeps(self) -> usize {
+        match self {
+            Mode::Walk => 1,
+            Mode::Slide | Mode::SlideGranular => 2,
+        }
+    }
+
     /// The mode's name in tables and logs.
     pub fn label(self) -> &'static str {
         match self {

@@ -4,10 +4,14 @@
 //! which keeps the matrices block-sparse and the solve time linear in N). Constraints:
 //!
 //! - dynamics `x_{k+1} - A x_k - B_k u_k = c` (zero cone; `A x_0` moves to the right side);
-//! - per foot and step `f_n >= 0` and `f_n <= f_max * stance` (nonnegative cone; a swing
-//!   foot gets `f_max = 0`, which with the cone forces `f = 0`);
+//! - per foot and step `f_n <= f_max` (nonnegative cone);
 //! - per foot and step the exact friction cone about the ramp normal,
-//!   `|(f_x, f_y)| <= mu f_n` (second-order cone).
+//!   `|(f_x, f_y)| <= mu f_n` (second-order cone), which implies `f_n >= 0`.
+//!
+//! A swing foot's force enters no dynamics (its columns of `B_k` are zero) and its cost pulls
+//! it to zero; the first step's swing forces are reported as exactly zero. (Pinning a swing
+//! force to the cone's apex, `f_n <= 0`, as this module did before, leaves a feasible set
+//! with no interior and cost the interior-point method iterations.)
 //!
 //! Cost: `sum_k (x_k - x_ref)^T Q (x_k - x_ref) + (u_k - u_ref)^T R (u_k - u_ref)`, with the
 //! force reference the weight shared by the stance feet (regularising about zero would let
@@ -180,7 +184,10 @@ impl ConvexMpc {
         if updated.is_err() {
             return failed;
         }
+        // Timed here: Clarabel's own `solve_time` adds its one-off setup time to every solve.
+        let started = std::time::Instant::now();
         self.solver.solve();
+        let solve_time = started.elapsed().as_secs_f64();
         let solution = &self.solver.solution;
         let status = match solution.status {
             SolverStatus::Solved => MpcStatus::Solved,
@@ -190,18 +197,22 @@ impl ConvexMpc {
         let offset = STATE_DIM * self.settings.horizon;
         let x = &solution.x;
         let forces = std::array::from_fn(|i| {
-            Vector3::new(
-                x[offset + 3 * i],
-                x[offset + 3 * i + 1],
-                x[offset + 3 * i + 2],
-            )
+            if problem.stance[0][i] {
+                Vector3::new(
+                    x[offset + 3 * i],
+                    x[offset + 3 * i + 1],
+                    x[offset + 3 * i + 2],
+                )
+            } else {
+                Vector3::zeros()
+            }
         });
         let finite = forces.iter().all(|f| f.iter().all(|v| v.is_finite()));
         MpcSolution {
             forces,
             status: if finite { status } else { MpcStatus::Failed },
             iterations: solution.iterations,
-            solve_time: solution.solve_time,
+            solve_time,
         }
     }
 }
@@ -299,5 +310,13 @@ mod tests {
             s.forces
         );
         assert!(s.forces[0].z > 1.0 && s.forces[3].z > 1.0);
+        // The two stance feet alone carry the weight (the plan holds the height).
+        let p = problem(&trot, 0.1);
+        let weight = -p.gravity * p.mass;
+        let carried = s.forces[0] + s.forces[3];
+        assert!(
+            (carried - weight).norm() < 0.1 * weight.norm(),
+            "{carried} vs {weight}"
+        );
     }
 }

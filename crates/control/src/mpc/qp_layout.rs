@@ -10,13 +10,13 @@ use super::qp::{MpcProblem, MpcSettings};
 use super::srbd::{INPUT_DIM, STATE_DIM, discretise};
 
 pub(super) fn rows(n_steps: usize) -> usize {
-    STATE_DIM * n_steps + 8 * n_steps + 12 * n_steps
+    STATE_DIM * n_steps + 4 * n_steps + 12 * n_steps
 }
 
 pub(super) fn cones(n_steps: usize) -> Vec<SupportedConeT<f64>> {
     let mut cones = vec![
         SupportedConeT::ZeroConeT(STATE_DIM * n_steps),
-        SupportedConeT::NonnegativeConeT(8 * n_steps),
+        SupportedConeT::NonnegativeConeT(4 * n_steps),
     ];
     cones.extend((0..4 * n_steps).map(|_| SupportedConeT::SecondOrderConeT(3)));
     cones
@@ -66,18 +66,23 @@ pub(super) fn fill_constraints(
             }
         }
         for foot in 0..4 {
+            // A swing foot's force acts on nothing: its columns of B are zero (kept in the
+            // pattern), so the force is a free variable whose only cost pulls it to zero.
+            // Pinning it to the cone's apex instead would leave its feasible set without an
+            // interior, which costs the interior-point solver iterations.
+            let acts = if p.stance[k][foot] { 1.0 } else { 0.0 };
             for i in 0..3 {
                 for j in 0..3 {
                     triplets.push((
                         row0 + 6 + i,
                         force_col(settings, k, foot) + j,
-                        -model.b[(6 + i, 3 * foot + j)],
+                        -acts * model.b[(6 + i, 3 * foot + j)],
                     ));
                 }
                 triplets.push((
                     row0 + 9 + i,
                     force_col(settings, k, foot) + i,
-                    -model.b[(9 + i, 3 * foot + i)],
+                    -acts * model.b[(9 + i, 3 * foot + i)],
                 ));
             }
         }
@@ -89,15 +94,14 @@ pub(super) fn fill_constraints(
         b[row0..row0 + STATE_DIM].copy_from_slice(rhs.as_slice());
     }
     let bounds0 = STATE_DIM * n_steps;
-    let cones0 = bounds0 + 8 * n_steps;
+    let cones0 = bounds0 + 4 * n_steps;
     for k in 0..n_steps {
         for foot in 0..4 {
             let col = force_col(settings, k, foot);
-            let bound_row = bounds0 + 8 * k + 2 * foot;
-            triplets.push((bound_row, col + 2, -1.0));
-            b[bound_row] = 0.0;
-            triplets.push((bound_row + 1, col + 2, 1.0));
-            b[bound_row + 1] = if p.stance[k][foot] { p.f_max } else { 0.0 };
+            // f_n <= f_max; f_n >= 0 needs no row of its own, the cone below implies it.
+            let bound_row = bounds0 + 4 * k + foot;
+            triplets.push((bound_row, col + 2, 1.0));
+            b[bound_row] = p.f_max;
             let cone_row = cones0 + 12 * k + 3 * foot;
             triplets.push((cone_row, col + 2, -p.mu));
             triplets.push((cone_row + 1, col, -1.0));

@@ -17,6 +17,10 @@ pub struct WalkGrid {
     pub slopes_deg: Vec<f64>,
     /// Commanded speeds, m/s.
     pub speeds_mps: Vec<f64>,
+    /// rapier solver substeps per 1 ms physics step (configurations written before the key
+    /// existed ran with 2).
+    #[serde(default = "substeps_before_the_key")]
+    pub substeps: usize,
 }
 
 /// The sliding block of the grid.
@@ -29,6 +33,10 @@ pub struct SlideGrid {
     pub mu_s: Vec<f64>,
     /// Commanded speed of the sliding gait, m/s.
     pub speed_mps: f64,
+    /// rapier solver substeps per 1 ms physics step (configurations written before the key
+    /// existed ran with 2).
+    #[serde(default = "substeps_before_the_key")]
+    pub substeps: usize,
 }
 
 /// Which (speed, mu_s) pairs are compared.
@@ -162,6 +170,11 @@ impl SweepConfig {
     }
 }
 
+/// What a configuration without a `substeps` key ran with.
+fn substeps_before_the_key() -> usize {
+    2
+}
+
 /// What a configuration without an `actuators` key ran with.
 fn ideal_actuators() -> ActuatorPreset {
     ActuatorPreset::Ideal
@@ -233,6 +246,14 @@ impl SweepConfig {
             return invalid("distance_m", self.distance_m.to_string(), "0 < d <= 20 m");
         }
         // The scenario owns the physical ranges: gravity is checked there, once.
+        for (key, substeps) in [
+            ("walk.substeps", self.walk.substeps),
+            ("slide.substeps", self.slide.substeps),
+        ] {
+            if !(1..=16).contains(&substeps) {
+                return invalid(key, substeps.to_string(), "an integer from 1 to 16");
+            }
+        }
         let scenario = ScenarioConfig {
             gravity_mps2: self.gravity_mps2,
             ..ScenarioConfig::default()

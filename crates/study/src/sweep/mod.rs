@@ -265,6 +265,10 @@ fn execute(
         mu_s: run.mu_s,
         seed: run.seed,
         actuators: run.setup.actuators,
+        substeps: match run.mode {
+            Mode::Walk => config.walk.substeps,
+            Mode::Slide | Mode::SlideGranular => config.slide.substeps,
+        },
         // Room for the settle phase, the window and the timeout's worth of slow progress.
         ramp_length_m: (config.distance_m + 4.0).max(6.0),
         ..ScenarioConfig::default()
