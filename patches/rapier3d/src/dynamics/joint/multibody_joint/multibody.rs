@@ -910,6 +910,10 @@ impl Multibody {
         }
 
         self.augmented_mass_indices.clear();
+        if self.ancestor_dofs.len() != self.links.len() {
+            // Normally rebuilt by the forward kinematics that precede this call.
+            self.update_ancestor_dofs();
+        }
 
         // Resize coriolis workspaces if the link count or number of DOFs change.
         let coriolis_ndofs = self.coriolis_v.first().map(|m| m.ncols());
@@ -991,10 +995,9 @@ impl Multibody {
             let rb_j_w = rb_j.fixed_rows::<ANG_DIM>(DIM);
 
             let ndofs = link.joint.ndofs();
-            // Every matrix below is zero outside the link's ancestor DoFs: the products run on
-            // those columns only (nalgebra computes a 3-row product column by column, so the
-            // results are the same to the bit).
-            let dofs = &self.ancestor_dofs[i];
+            // Every matrix below is zero outside the link's ancestor DoFs (`dofs`): the
+            // products run on those columns only (nalgebra computes a 3-row product column by
+            // column, so the results are the same to the bit).
 
             if i != 0 {
                 let parent_id = link.parent_internal_id;
