@@ -94,9 +94,10 @@ fn check_pages(
         let CompressedPage::Data(page) = page else {
             continue;
         };
+        // The page's counts, the number of values first (a v1 header has only that one).
         let counts = match page.header() {
-            DataPageHeader::V1(h) => vec![h.num_values],
-            DataPageHeader::V2(h) => vec![
+            DataPageHeader::V1(h) => [h.num_values, 0, 0, 0, 0],
+            DataPageHeader::V2(h) => [
                 h.num_values,
                 h.num_nulls,
                 h.num_rows,

@@ -197,7 +197,7 @@ pub enum ConfigError {
         /// Its value.
         value: String,
         /// What is accepted.
-        allowed: &'static str,
+        allowed: String,
     },
 }
 
@@ -245,21 +245,28 @@ impl SweepConfig {
         if !(self.distance_m.is_finite() && self.distance_m > 0.0 && self.distance_m <= 20.0) {
             return invalid("distance_m", self.distance_m.to_string(), "0 < d <= 20 m");
         }
-        // The scenario owns the physical ranges: gravity is checked there, once.
+        // The scenario owns the physical ranges: gravity and each grid's substeps are
+        // checked there, once; a substeps error names the grid's key.
         for (key, substeps) in [
             ("walk.substeps", self.walk.substeps),
             ("slide.substeps", self.slide.substeps),
         ] {
-            if !(1..=16).contains(&substeps) {
-                return invalid(key, substeps.to_string(), "an integer from 1 to 16");
+            let scenario = ScenarioConfig {
+                gravity_mps2: self.gravity_mps2,
+                substeps,
+                ..ScenarioConfig::default()
+            };
+            match Scenario::new(scenario) {
+                Err(e) if e.field == "substeps" => {
+                    return Err(ConfigError::Invalid {
+                        key,
+                        value: e.value,
+                        allowed: e.allowed,
+                    });
+                }
+                Err(e) => return Err(ConfigError::Parse(e.to_string())),
+                Ok(_) => {}
             }
-        }
-        let scenario = ScenarioConfig {
-            gravity_mps2: self.gravity_mps2,
-            ..ScenarioConfig::default()
-        };
-        if let Err(e) = Scenario::new(scenario) {
-            return Err(ConfigError::Parse(e.to_string()));
         }
         self.walk.validate()?;
         self.slide.validate()?;
@@ -335,5 +342,11 @@ mod tests {
         let steep = SweepConfig::default_text().replacen("30.0, 35.0]", "30.0, 65.0]", 1);
         let err = SweepConfig::from_toml(&steep).expect_err("out of range");
         assert!(err.to_string().contains("walk.slopes_deg"), "{err}");
+        let no_substeps = SweepConfig::default_text().replacen("substeps = 2", "substeps = 0", 1);
+        let err = SweepConfig::from_toml(&no_substeps).expect_err("substeps");
+        assert!(
+            err.to_string().contains("slide.substeps") && err.to_string().contains("1 to 16"),
+            "{err}"
+        );
     }
 }

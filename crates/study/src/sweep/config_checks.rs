@@ -11,7 +11,7 @@ pub(super) fn invalid(
     Err(ConfigError::Invalid {
         key,
         value,
-        allowed,
+        allowed: allowed.to_string(),
     })
 }
 
