@@ -137,9 +137,12 @@ impl ConvexMpc {
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .iterative_refinement_enable(false)
-            .tol_gap_abs(1e-5)
-            .tol_gap_rel(1e-5)
-            .tol_feas(1e-6)
+            // Measured on the walking grid (README, "Walking controller"): against 1e-5 / 1e-6
+            // these tolerances change a run's CoT by at most 0.1 % and save one of six
+            // interior-point iterations; 1e-3 / 1e-4 saved two but moved a CoT by 0.74 %.
+            .tol_gap_abs(1e-4)
+            .tol_gap_rel(1e-4)
+            .tol_feas(1e-5)
             .direct_solve_method("qdldl".to_string())
             .build()
             .map_err(|e| MpcSetupError(e.to_string()))?;
