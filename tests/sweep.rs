@@ -25,6 +25,7 @@ fn sweep(out: &Path, jobs: usize, resume: bool, stop_after: Option<usize>) {
         resume,
         stop_after,
         keep_logs: false,
+        shard: None,
     };
     run_sweep(&SweepConfig::quick(), &options, &Silent).expect("sweep");
     let config = SweepConfig::quick();
@@ -186,10 +187,151 @@ fn quick_sweep_writes_every_output_and_is_reproducible() {
         resume: false,
         stop_after: None,
         keep_logs: false,
+        shard: None,
     };
     let err = run_sweep(&config, &options, &Silent).expect_err("existing runs");
     assert!(err.to_string().contains("--resume"), "{err}");
     for dir in [two, one, staged] {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+/// A sweep split into shards and merged is the one-machine sweep: the same records, the same
+/// runs table to the byte; a merge refuses shards of another configuration or version, and
+/// reports missing and duplicate runs.
+///
+/// Long on purpose: one sharded sweep, then each refusal and report in turn.
+#[test]
+fn shards_merge_into_the_one_machine_sweep() {
+    use glissade::study::sweep::merge::merge_shards;
+    use glissade::study::sweep::shard::{SHARD_MARKER, Shard};
+
+    let config = SweepConfig::quick();
+    let whole = out_dir("whole");
+    sweep(&whole, 2, false, None);
+    // The folder of shard k (out_dir would empty it).
+    let shard_dir = |k: usize| {
+        std::env::temp_dir().join(format!("glissade-sweep-{}-shard{k}", std::process::id()))
+    };
+    let run_shard = |k: usize, count: usize, config: &SweepConfig| {
+        let options = SweepOptions {
+            out: out_dir(&format!("shard{k}")),
+            jobs: 1,
+            resume: false,
+            stop_after: None,
+            keep_logs: false,
+            shard: Some(Shard { index: k, count }),
+        };
+        run_sweep(config, &options, &Silent).expect("shard");
+    };
+    for k in 1..=3 {
+        run_shard(k, 3, &config);
+    }
+    let dirs: Vec<PathBuf> = (1..=3).map(shard_dir).collect();
+    let merged = out_dir("merged");
+    let (merged_config, report) = merge_shards(&merged, &dirs).expect("merge");
+    assert_eq!(merged_config, config);
+    assert_eq!(report.runs, plan(&config).len());
+    assert!(report.missing.is_empty() && report.duplicates.is_empty());
+    let runs = load_runs(&config, &merged).expect("merged runs");
+    let analysis = analyse(&config, &runs);
+    write_tables(&merged, &runs, &analysis).expect("tables");
+    let bytes = |dir: &Path| std::fs::read(dir.join("runs.csv")).expect("runs.csv");
+    assert!(bytes(&merged) == bytes(&whole), "merged runs.csv differs");
+
+    // Into a folder that holds a sweep: refused.
+    let err = merge_shards(&merged, &dirs).expect_err("existing sweep");
+    assert!(err.to_string().contains("already holds a sweep"), "{err}");
+
+    // Two shards only: the third's runs are reported missing, the shard too.
+    let partial = out_dir("partial");
+    let (_, report) = merge_shards(&partial, &dirs[..2]).expect("partial merge");
+    assert_eq!(report.missing_shards, vec![3]);
+    let third = std::fs::read_dir(shard_dir(3).join("runs"))
+        .expect("shard 3")
+        .count();
+    assert_eq!(report.missing.len(), third);
+    assert!(third > 0);
+
+    // The same shard twice: identical duplicates, reported and kept once.
+    let twice = out_dir("twice");
+    let given = [
+        dirs[0].clone(),
+        dirs[0].clone(),
+        dirs[1].clone(),
+        dirs[2].clone(),
+    ];
+    let (_, report) = merge_shards(&twice, &given).expect("duplicate merge");
+    assert_eq!(report.repeated_shards, vec![1]);
+    assert!(!report.duplicates.is_empty());
+    assert_eq!(report.runs, plan(&config).len());
+
+    // A record that differs between two copies: refused, naming the run.
+    let edited = out_dir("edited");
+    let copy = out_dir("copy");
+    std::fs::create_dir_all(copy.join("runs")).expect("copy");
+    for name in ["config.toml", SHARD_MARKER] {
+        std::fs::copy(dirs[0].join(name), copy.join(name)).expect("copy file");
+    }
+    let record = std::fs::read_dir(dirs[0].join("runs"))
+        .expect("runs")
+        .flatten()
+        .next()
+        .expect("a record")
+        .path();
+    let text = std::fs::read_to_string(&record).expect("record");
+    let changed = text.replacen("\"repetition\"", "\"repetition\" ", 1);
+    std::fs::write(
+        copy.join("runs").join(record.file_name().expect("name")),
+        changed,
+    )
+    .expect("write");
+    let err = merge_shards(&edited, &[dirs[0].clone(), copy.clone()]).expect_err("differs");
+    let id = record.file_stem().and_then(|s| s.to_str()).expect("id");
+    assert!(
+        err.to_string().contains(id) && err.to_string().contains("different records"),
+        "{err}"
+    );
+
+    // Another version: refused.
+    let marker = copy.join(SHARD_MARKER);
+    let text = std::fs::read_to_string(&marker).expect("marker");
+    std::fs::write(
+        &marker,
+        text.replace(env!("CARGO_PKG_VERSION"), "0.0.1-other"),
+    )
+    .expect("w");
+    let _ = std::fs::remove_dir_all(&edited);
+    let err = merge_shards(&edited, &[dirs[1].clone(), copy.clone()]).expect_err("version");
+    assert!(err.to_string().contains("0.0.1-other"), "{err}");
+
+    // Another configuration: refused, naming the key that differs.
+    let mut other = config.clone();
+    other.repetitions = 1;
+    run_shard(4, 5, &other);
+    let err = merge_shards(&edited, &[dirs[0].clone(), shard_dir(4)]).expect_err("config");
+    assert!(err.to_string().contains("repetitions"), "{err}");
+
+    // A folder that is no shard: refused.
+    let err = merge_shards(&edited, std::slice::from_ref(&whole)).expect_err("no shard");
+    assert!(err.to_string().contains("not a shard folder"), "{err}");
+
+    // Resuming a shard folder as another shard: refused.
+    let options = SweepOptions {
+        out: shard_dir(1),
+        jobs: 1,
+        resume: true,
+        stop_after: None,
+        keep_logs: false,
+        shard: Some(Shard { index: 2, count: 3 }),
+    };
+    let err = run_sweep(&config, &options, &Silent).expect_err("other shard");
+    assert!(err.to_string().contains("shard 1/3"), "{err}");
+
+    for dir in [whole, merged, partial, twice, edited, copy]
+        .into_iter()
+        .chain((1..=4).map(shard_dir))
+    {
         let _ = std::fs::remove_dir_all(dir);
     }
 }

@@ -9,6 +9,7 @@ use glissade_study::control::walk::WalkPreset;
 use glissade_study::granular_run::GranularOptions;
 use glissade_study::model::scenario::LUNAR_GRAVITY;
 use glissade_study::model::{ActuatorPreset, Mode};
+use glissade_study::sweep::shard::Shard;
 
 /// The joint actuator presets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -105,6 +106,15 @@ pub enum Command {
     Plot {
         /// The sweep's output folder.
         dir: PathBuf,
+    },
+    /// Combine the folders of a sharded sweep (`sweep --shard K/N`) into one sweep folder
+    /// with its tables, figures and summary.
+    Merge {
+        /// The merged sweep folder (new).
+        out: PathBuf,
+        /// The shard folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
     },
 }
 
@@ -209,6 +219,19 @@ pub struct SweepArgs {
     /// `walk.substeps` and `slide.substeps`).
     #[arg(long)]
     pub substeps: Option<usize>,
+    /// Run only shard K of N of the plan (K/N, 1 <= K <= N), split by expected cost so that
+    /// the shards finish together; the tables come from `glissade merge` (README, "Running
+    /// on a cluster").
+    #[arg(long, value_parser = parse_shard)]
+    pub shard: Option<Shard>,
+    /// Only prepare (settle and cache) the granular beds the sweep needs, then stop: the
+    /// first job of a cluster sweep, so that the shards share one cache.
+    #[arg(long, conflicts_with_all = ["shard", "resume", "stop_after", "log"])]
+    pub prepare_beds: bool,
+}
+
+fn parse_shard(text: &str) -> Result<Shard, String> {
+    text.parse()
 }
 
 /// Arguments of `glissade cot`.

@@ -18,8 +18,11 @@ use glissade_study::run_config::{ControllerParams, RunConfig};
 use glissade_study::sim::bag::read_bag;
 use glissade_study::summary::write_summary;
 use glissade_study::sweep::config::SweepConfig;
+use glissade_study::sweep::merge::merge_shards;
 use glissade_study::sweep::plan::plan;
-use glissade_study::sweep::{SavedRun, SweepOptions, load_config, load_runs, run_sweep};
+use glissade_study::sweep::{
+    SavedRun, SweepOptions, load_config, load_runs, prepare_granular_beds, run_sweep,
+};
 
 use crate::args::{Cli, Command, CotArgs, ExportArgs, ReplayArgs, RunArgs, SweepArgs};
 use crate::print::{print_cot, print_model, print_record};
@@ -70,6 +73,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             println!("figures written to {}", dir.display());
             Ok(())
         }
+        Command::Merge { out, dirs } => merge(&out, &dirs),
         Command::Export(args) => export(&args),
         Command::Cot(args) => cot(&args),
     }
@@ -141,6 +145,14 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         config.slide.substeps = substeps;
     }
     config.validate()?;
+    if args.prepare_beds {
+        let beds = prepare_granular_beds(&config, &SweepBar::new())?;
+        println!(
+            "{beds} granular beds ready in {}",
+            config.granular.bed.cache_dir.display()
+        );
+        return Ok(());
+    }
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -150,13 +162,20 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         resume: args.resume,
         stop_after: args.stop_after,
         keep_logs: args.log,
+        shard: args.shard,
     };
     let started = std::time::Instant::now();
     let done = run_sweep(&config, &options, &SweepBar::new())?;
-    let (_, runs, analysis) = load_and_analyse(&args.out)?;
-    write_tables(&args.out, &runs, &analysis)?;
-    draw_figures(&args.out, &analysis)?;
-    write_summary(&args.out, &config, &analysis)?;
+    if let Some(shard) = args.shard {
+        // A shard's tables would cover part of the grid: they come from the merge.
+        println!(
+            "shard {shard}: {done} runs in {:.0} s, saved in {}; combine the shards with `glissade merge OUT DIR...`",
+            started.elapsed().as_secs_f64(),
+            args.out.display()
+        );
+        return Ok(());
+    }
+    let analysis = write_outputs(&args.out, &config)?;
     println!(
         "{done} runs in {:.0} s; {} of {} planned runs saved ({} failed); results in {}",
         started.elapsed().as_secs_f64(),
@@ -164,6 +183,53 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         plan(&config).len(),
         analysis.failed,
         args.out.display()
+    );
+    Ok(())
+}
+
+/// Writes the tables, figures and summary of the sweep folder `dir`; returns its analysis.
+fn write_outputs(dir: &Path, config: &SweepConfig) -> anyhow::Result<Analysis> {
+    let (_, runs, analysis) = load_and_analyse(dir)?;
+    write_tables(dir, &runs, &analysis)?;
+    draw_figures(dir, &analysis)?;
+    write_summary(dir, config, &analysis)?;
+    Ok(analysis)
+}
+
+fn merge(out: &Path, dirs: &[std::path::PathBuf]) -> anyhow::Result<()> {
+    let (config, report) = merge_shards(out, dirs)?;
+    write_outputs(out, &config)?;
+    for (id, from) in &report.duplicates {
+        eprintln!(
+            "duplicate run {id} in {} folders (identical records; one kept)",
+            from.len()
+        );
+    }
+    if !report.repeated_shards.is_empty() {
+        eprintln!("shards given more than once: {:?}", report.repeated_shards);
+    }
+    if !report.missing_shards.is_empty() {
+        eprintln!("shards not given: {:?}", report.missing_shards);
+    }
+    if !report.missing.is_empty() {
+        let shown: Vec<&str> = report.missing.iter().take(10).map(String::as_str).collect();
+        eprintln!(
+            "{} planned runs are missing (the tables leave them out): {}{}",
+            report.missing.len(),
+            shown.join(", "),
+            if report.missing.len() > 10 {
+                ", ..."
+            } else {
+                ""
+            }
+        );
+    }
+    println!(
+        "{} of {} planned runs merged from {} shard folders into {} (account in merge.log)",
+        report.runs,
+        plan(&config).len(),
+        dirs.len(),
+        out.display()
     );
     Ok(())
 }

@@ -69,6 +69,9 @@ pub enum StudyError {
     /// A sweep folder that cannot be used as asked.
     #[error("{0}")]
     SweepFolder(String),
+    /// Shard folders that cannot be merged into one sweep.
+    #[error("merge refused: {0}")]
+    Merge(String),
     /// A file that could not be read or written.
     #[error("{path}: {source}")]
     Io {

@@ -2,12 +2,16 @@
 //! (atomically) so that an interrupted sweep resumes without redoing finished runs.
 //!
 //! - [`config`]: the configuration (TOML, the embedded default protocol);
-//! - [`plan`]: every run of a configuration, with its stable identifier.
+//! - [`plan`]: every run of a configuration, with its stable identifier;
+//! - [`shard`] and [`merge`]: one deterministic part of the plan per task of a cluster job
+//!   array, and the parts combined into one sweep folder.
 
 pub mod config;
 mod config_checks;
 pub mod folder_lock;
+pub mod merge;
 pub mod plan;
+pub mod shard;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -27,6 +31,7 @@ use crate::run_record::{RunRecord, RunStatus};
 use config::SweepConfig;
 use folder_lock::FolderLock;
 use plan::{PlannedRun, plan};
+use shard::{Shard, ShardMarker};
 
 /// A finished run as saved: the plan's identity plus the record.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -71,6 +76,8 @@ pub struct SweepOptions {
     pub stop_after: Option<usize>,
     /// Keep every run's ROS 2 bag (MCAP) under `out/logs/`.
     pub keep_logs: bool,
+    /// Run only this shard of the plan (a task of a cluster job array).
+    pub shard: Option<Shard>,
 }
 
 /// Folder of the per-run records.
@@ -106,6 +113,17 @@ fn check_folder(config: &SweepConfig, options: &SweepOptions) -> Result<(), Stud
         return Err(StudyError::SweepFolder(format!(
             "{} already holds {existing} run records; pass --resume to continue that sweep or choose another --out",
             runs_dir.display()
+        )));
+    }
+    let saved_shard = ShardMarker::read(&options.out)?.map(|m| m.shard);
+    if existing > 0 && saved_shard != options.shard {
+        let name =
+            |s: Option<Shard>| s.map_or("the whole plan".to_string(), |s| format!("shard {s}"));
+        return Err(StudyError::SweepFolder(format!(
+            "{} holds {} of this sweep, not {}; resume it with the same --shard or choose another --out",
+            options.out.display(),
+            name(saved_shard),
+            name(options.shard)
         )));
     }
     Ok(())
@@ -145,7 +163,15 @@ pub fn run_sweep(
     }
     let config_text = config.to_toml()?;
     write_atomically(&options.out.join("config.toml"), config_text.as_bytes())?;
-    let mut pending: Vec<PlannedRun> = plan(config)
+    let planned = match options.shard {
+        Some(shard) => {
+            let part = shard::select(config, plan(config), shard);
+            ShardMarker::new(shard, &part).write(&options.out)?;
+            part
+        }
+        None => plan(config),
+    };
+    let mut pending: Vec<PlannedRun> = planned
         .into_iter()
         .filter(|r| !record_path(&runs_dir, &r.id).exists())
         .collect();
@@ -228,12 +254,22 @@ fn note_resume(out: &Path, line: &str) -> Result<(), StudyError> {
     writeln!(file, "{line}").map_err(StudyError::io(&path))
 }
 
+/// Prepares (settles and caches) every granular bed of `config`'s plan, so that the tasks of
+/// a cluster sweep find them in the cache (`glissade sweep --prepare-beds`). Returns how many
+/// beds the plan needs.
+pub fn prepare_granular_beds(
+    config: &SweepConfig,
+    progress: &dyn SweepProgress,
+) -> Result<usize, StudyError> {
+    prepare_beds(config, &plan(config), progress)
+}
+
 /// Granular beds are generated once per slope, before the replays that share them.
 fn prepare_beds(
     config: &SweepConfig,
     pending: &[PlannedRun],
     progress: &dyn SweepProgress,
-) -> Result<(), StudyError> {
+) -> Result<usize, StudyError> {
     let mut ready: Vec<f64> = Vec::new();
     for run in pending.iter().filter(|r| r.mode == Mode::SlideGranular) {
         if ready.contains(&run.slope_deg) {
@@ -250,7 +286,7 @@ fn prepare_beds(
         ));
         load_or_generate(&spec, &config.granular.bed.cache_dir, &mut |_| {})?;
     }
-    Ok(())
+    Ok(ready.len())
 }
 
 fn execute(

@@ -1,0 +1,238 @@
+//! Sharding a sweep over the tasks of a cluster job array: `glissade sweep --shard K/N` runs
+//! the K-th of N deterministic subsets of the plan, balanced by each run's expected cost so
+//! that the shards finish together, and marks its folder so that `glissade merge` can check
+//! what it combines.
+//!
+//! The split depends on the configuration alone (never on the machine, the time or what is
+//! already done): every task of an array computes the same assignment independently.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::config::SweepConfig;
+use super::plan::PlannedRun;
+use crate::atomic_file::write_atomically;
+use crate::error::StudyError;
+use glissade_model::Mode;
+
+/// One shard of N: `index` in `1..=count` (Slurm's array task ids start at 1 in the
+/// project's scripts; `--shard 1/3` is the first of three).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// Which shard, 1-based.
+    pub index: usize,
+    /// How many shards the plan is split into.
+    pub count: usize,
+}
+
+/// Most shards a plan may be split into (more than runs is allowed: the extra shards are
+/// empty).
+pub const MAX_SHARDS: usize = 10_000;
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        let bad = || {
+            format!(
+                "`{text}` is not a shard: write K/N with 1 <= K <= N <= {MAX_SHARDS}, for example 2/8"
+            )
+        };
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: usize = k.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || index > count || count > MAX_SHARDS {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// Expected wall-clock cost of a run, in seconds of one core of the 2-core reference machine
+/// (BENCHMARKS.md): simulated time times the measured cost of a simulated second. Only the
+/// ratios between runs matter for the split; the figures are rounded measurements.
+pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
+    // Stand-up, balance, speed ramp and one gait cycle before a walking window; the belly
+    // settle before a sliding one, s.
+    const WALK_LEAD_IN_S: f64 = 3.5;
+    const SLIDE_LEAD_IN_S: f64 = 1.0;
+    // Wall seconds per simulated second: walking with the reference walker at 1 substep
+    // (real-time factor 10), a rapier step per extra substep adds about 60 % of one.
+    const WALK_S_PER_S: f64 = 0.1;
+    const SLIDE_S_PER_S_PER_SUBSTEP: f64 = 0.06;
+    // A granular replay: about 25 wall seconds per simulated second with 7000 particles
+    // moving (the 20 mm default bed), and the rigid run it replays.
+    const REPLAY_S_PER_S: f64 = 25.0;
+    let window = config.distance_m / run.speed_mps.max(1e-3);
+    match run.mode {
+        Mode::Walk => {
+            let substep_factor = 0.4 + 0.6 * config.walk.substeps as f64;
+            (WALK_LEAD_IN_S + window) * WALK_S_PER_S * substep_factor
+        }
+        Mode::Slide => {
+            (SLIDE_LEAD_IN_S + window) * SLIDE_S_PER_S_PER_SUBSTEP * config.slide.substeps as f64
+        }
+        Mode::SlideGranular => {
+            let rigid = (SLIDE_LEAD_IN_S + window)
+                * SLIDE_S_PER_S_PER_SUBSTEP
+                * config.slide.substeps as f64;
+            // Moving particles scale with the robot's footprint over the particle's area.
+            let d = config.granular.bed.particle_diameter;
+            let particle_factor = (0.02 / d).powi(2);
+            rigid + (SLIDE_LEAD_IN_S + window) * REPLAY_S_PER_S * particle_factor
+        }
+    }
+}
+
+/// The shard (0-based) of every run of `runs`, by longest-expected-run-first onto the least
+/// loaded shard: no shard ends later than the others by more than its last run's cost.
+/// Ties break by plan position and shard index, so the split is the same on every machine.
+pub fn assign(config: &SweepConfig, runs: &[PlannedRun], count: usize) -> Vec<usize> {
+    let count = count.max(1);
+    let cost: Vec<f64> = runs.iter().map(|r| expected_cost(config, r)).collect();
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]).then(a.cmp(&b)));
+    let mut load = vec![0.0f64; count];
+    let mut shard_of = vec![0usize; runs.len()];
+    for k in order {
+        let lightest = (0..count)
+            .min_by(|&a, &b| load[a].total_cmp(&load[b]).then(a.cmp(&b)))
+            .unwrap_or(0);
+        load[lightest] += cost[k];
+        shard_of[k] = lightest;
+    }
+    shard_of
+}
+
+/// The runs of `runs` that belong to `shard`, in plan order.
+pub fn select(config: &SweepConfig, runs: Vec<PlannedRun>, shard: Shard) -> Vec<PlannedRun> {
+    let shard_of = assign(config, &runs, shard.count);
+    runs.into_iter()
+        .zip(shard_of)
+        .filter(|(_, s)| *s + 1 == shard.index)
+        .map(|(r, _)| r)
+        .collect()
+}
+
+/// What a shard's folder says about itself (`shard.json`), written when the shard starts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShardMarker {
+    /// Which shard.
+    pub shard: Shard,
+    /// The glissade version that ran it.
+    pub version: String,
+    /// Identifiers of the shard's runs, in plan order.
+    pub runs: Vec<String>,
+}
+
+/// File name of the marker in a shard's folder.
+pub const SHARD_MARKER: &str = "shard.json";
+
+/// This build's version, as recorded in a shard's marker.
+pub fn this_version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
+impl ShardMarker {
+    /// The marker of `shard` with `runs` for this build.
+    pub fn new(shard: Shard, runs: &[PlannedRun]) -> Self {
+        Self {
+            shard,
+            version: this_version(),
+            runs: runs.iter().map(|r| r.id.clone()).collect(),
+        }
+    }
+
+    /// Writes it into the folder `dir`.
+    pub fn write(&self, dir: &Path) -> Result<(), StudyError> {
+        let json = serde_json::to_vec_pretty(self).map_err(|e| StudyError::Serialise {
+            what: "a shard marker",
+            message: e.to_string(),
+        })?;
+        write_atomically(&dir.join(SHARD_MARKER), &json)
+    }
+
+    /// The marker of the folder `dir`, `None` if it has none (a sweep that is no shard).
+    pub fn read(dir: &Path) -> Result<Option<Self>, StudyError> {
+        let path = dir.join(SHARD_MARKER);
+        let text = match std::fs::read_to_string(&path) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(StudyError::Io { path, source: e }),
+        };
+        serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| StudyError::Corrupt {
+                path,
+                what: "shard marker",
+                message: e.to_string(),
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::plan::plan;
+
+    #[test]
+    fn parses_k_of_n_and_refuses_the_rest() {
+        assert_eq!("2/3".parse::<Shard>(), Ok(Shard { index: 2, count: 3 }));
+        for bad in ["0/3", "4/3", "3", "a/b", "1/0", "1/10001", "-1/3", "1/3/4"] {
+            let err = bad.parse::<Shard>().expect_err(bad);
+            assert!(err.contains(bad) && err.contains("K/N"), "{err}");
+        }
+    }
+
+    #[test]
+    fn shards_partition_the_plan_and_finish_together() {
+        let config = SweepConfig::default_protocol();
+        let runs = plan(&config);
+        for count in [1, 2, 3, 7, 64] {
+            let mut seen: Vec<String> = Vec::new();
+            let mut loads = Vec::new();
+            for index in 1..=count {
+                let part = select(&config, runs.clone(), Shard { index, count });
+                loads.push(part.iter().map(|r| expected_cost(&config, r)).sum::<f64>());
+                seen.extend(part.into_iter().map(|r| r.id));
+            }
+            seen.sort();
+            let mut all: Vec<String> = runs.iter().map(|r| r.id.clone()).collect();
+            all.sort();
+            assert_eq!(seen, all, "{count} shards: every run exactly once");
+            // Longest first onto the lightest: the spread is at most one run's cost.
+            let largest = runs
+                .iter()
+                .map(|r| expected_cost(&config, r))
+                .fold(0.0, f64::max);
+            let (lo, hi) = loads
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
+            assert!(hi - lo <= largest + 1e-9, "{count} shards: {loads:?}");
+        }
+    }
+
+    #[test]
+    fn the_split_is_the_same_every_time_and_costlier_runs_cost_more() {
+        let config = SweepConfig::default_protocol();
+        let runs = plan(&config);
+        assert_eq!(assign(&config, &runs, 5), assign(&config, &runs, 5));
+        let cost = |prefix: &str| {
+            runs.iter()
+                .find(|r| r.id.starts_with(prefix))
+                .map(|r| expected_cost(&config, r))
+                .expect(prefix)
+        };
+        // A slower walk lasts longer; a granular replay outweighs every rigid run.
+        assert!(cost("walk-a00.0-v0.10") > cost("walk-a00.0-v0.30"));
+        assert!(cost("granular-") > 10.0 * cost("walk-a00.0-v0.10"));
+    }
+}
