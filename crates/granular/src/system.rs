@@ -4,8 +4,10 @@
 //! Only *active* particles move. A caller that needs a small moving region (the replay keeps
 //! the particles around the robot) sets [`GranularSystem::set_active_region`]; the others
 //! stay frozen where they settled, still pushing on active neighbours. Pairs of two frozen
-//! particles are not computed; away from the moving region they are not even listed, and
-//! lose their history (a bed loaded from the cache carries none, so nothing is lost there).
+//! particles are neither listed nor computed, and lose their history (a bed loaded from the
+//! cache carries none, so nothing is lost there). Every per-step loop, and the list rebuild,
+//! visits the active particles and their neighbours only: a replay costs what its moving
+//! region costs, whatever the size of the bed.
 //!
 //! The step is split in stages so that a caller can add forces of its own between them:
 //! [`GranularSystem::prepare`] (lists), [`GranularSystem::compute_forces`] (particles and
@@ -57,22 +59,30 @@ pub struct GranularSystem {
     pub time: f64,
     particle_law: ContactLaw,
     wall_law: ContactLaw,
+    /// Pairs with at least one active particle, and their histories.
     list: NeighbourList,
+    /// Wall contact histories of every particle (those of the active ones live in
+    /// `active_walls` between rebuilds).
     wall_history: Vec<[ContactHistory; WALLS]>,
     active: Vec<bool>,
     region: Option<Region>,
-    region_at_build: Option<Region>,
-    active_pairs: Vec<u32>,
-    /// History of each active pair while the list stands (written back at a rebuild).
-    slot_history: Vec<ContactHistory>,
+    /// The region the active set was last computed for (`None` before the first).
+    region_at_build: Option<Option<Region>>,
+    /// Every particle an active one can reach: the active ones and the frozen ones within
+    /// reach of the region, ascending (recomputed when the region changes).
+    near: Vec<u32>,
     pair_load: Vec<PairLoad>,
+    /// Per active particle (by its place in `active_indices`), its pairs in `incidence`:
+    /// entry = pair << 1 | (1 if it is the pair's second particle).
     incidence_start: Vec<u32>,
     incidence: Vec<u32>,
+    /// Place in `active_indices` of each active particle (stale for the others).
+    local_of: Vec<u32>,
+    /// Wall histories, forces and torques of the active particles, by place.
+    active_walls: Vec<[ContactHistory; WALLS]>,
     force: Vec<Vector3<f64>>,
     torque: Vec<Vector3<f64>>,
     rebuilds: u64,
-    /// Index range holding every active particle (the loops over particles cover it only).
-    span: std::ops::Range<usize>,
     /// Indices of the active particles, ascending.
     active_indices: Vec<u32>,
 }
@@ -102,16 +112,16 @@ impl GranularSystem {
             active: vec![true; n],
             region: None,
             region_at_build: None,
-            active_pairs: Vec::new(),
-            slot_history: Vec::new(),
+            near: Vec::new(),
             pair_load: Vec::new(),
-            incidence_start: vec![0; n + 1],
+            incidence_start: vec![0],
             incidence: Vec::new(),
-            force: vec![Vector3::zeros(); n],
-            torque: vec![Vector3::zeros(); n],
+            local_of: vec![0; n],
+            active_walls: Vec::new(),
+            force: Vec::new(),
+            torque: Vec::new(),
             rebuilds: 0,
-            span: 0..n,
-            active_indices: (0..n as u32).collect(),
+            active_indices: Vec::new(),
         }
     }
 
@@ -139,31 +149,21 @@ impl GranularSystem {
     fn region_moved(&self) -> bool {
         let half = 0.5 * self.list.skin;
         match (self.region, self.region_at_build) {
-            (None, None) => false,
-            (Some(a), Some(b)) => (a.lo - b.lo).amax() > half || (a.hi - b.hi).amax() > half,
+            (_, None) => true,
+            (None, Some(None)) => false,
+            (Some(a), Some(Some(b))) => (a.lo - b.lo).amax() > half || (a.hi - b.hi).amax() > half,
             _ => true,
         }
     }
 
-    /// Rebuilds the neighbour list and the active set when particles or the active region
-    /// have moved by half the skin.
-    ///
-    /// Long on purpose: the active-set and pair-list upkeep of one step share their buffers in the hot path.
-    pub fn prepare(&mut self) {
-        let span = self.span.clone();
-        if !self.list.needs_rebuild_from(
-            span.start,
-            &self.particles.position[span.clone()],
-            &self.active[span],
-        ) && !self.region_moved()
-        {
-            return;
-        }
-        self.rebuilds += 1;
-        self.region_at_build = self.region;
+    /// Marks the particles inside the region active, over the whole bed, and lists the
+    /// particles an active one can reach. Frozen particles do not move, so this is needed
+    /// only when the region changes.
+    fn scan_whole_bed(&mut self) {
         let p = &mut self.particles;
+        let region = self.region;
         for i in 0..p.len() {
-            let active = self.region.is_none_or(|r| r.contains(&p.position[i]));
+            let active = region.is_none_or(|r| r.contains(&p.position[i]));
             if self.active[i] && !active {
                 // A particle the robot has left behind stops where it is.
                 p.velocity[i] = Vector3::zeros();
@@ -171,76 +171,114 @@ impl GranularSystem {
             }
             self.active[i] = active;
         }
-        self.active_indices = (0..p.len() as u32)
-            .filter(|&i| self.active[i as usize])
-            .collect();
-        let first = self.active.iter().position(|&a| a).unwrap_or(0);
-        let last = self
-            .active
-            .iter()
-            .rposition(|&a| a)
-            .map_or(first, |i| i + 1);
-        self.span = first..last;
-        for (slot, &k) in self.active_pairs.iter().enumerate() {
-            self.list.history[k as usize] = self.slot_history[slot];
-        }
-        // Pairs are needed among the moving particles and their frozen neighbours only: with
-        // the particles sorted along x (beds are) that is the span widened by two cells of x
-        // on each side.
-        let build = match self.region {
-            None => 0..p.len(),
-            Some(_) => {
-                let reach = 2.0 * (2.0 * p.max_radius() + self.list.skin);
-                let (x_lo, x_hi) = self
-                    .span
-                    .clone()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), i| {
-                        (a.min(p.position[i].x), b.max(p.position[i].x))
-                    });
-                let mut start = self.span.start;
-                while start > 0 && p.position[start - 1].x > x_lo - reach {
-                    start -= 1;
-                }
-                let mut end = self.span.end;
-                while end < p.len() && p.position[end].x < x_hi + reach {
-                    end += 1;
-                }
-                start..end
+        self.near = match region {
+            None => (0..p.len() as u32).collect(),
+            Some(r) => {
+                let reach = Vector3::repeat(2.0 * p.max_radius() + self.list.skin);
+                let grown = Region {
+                    lo: r.lo - reach,
+                    hi: r.hi + reach,
+                };
+                (0..p.len() as u32)
+                    .filter(|&i| self.active[i as usize] || grown.contains(&p.position[i as usize]))
+                    .collect()
             }
         };
-        self.list.rebuild_range(&p.position, &p.radius, build);
-        let active = &self.active;
-        self.active_pairs = (0..self.list.pairs.len() as u32)
-            .filter(|&k| {
-                let [i, j] = self.list.pairs[k as usize];
-                active[i as usize] || active[j as usize]
-            })
-            .collect();
-        self.pair_load = vec![PairLoad::default(); self.active_pairs.len()];
-        self.slot_history = self
-            .active_pairs
-            .iter()
-            .map(|&k| self.list.history[k as usize])
-            .collect();
-        // Incidence of active pairs per particle: entry = slot << 1 | (1 if second).
-        let n = p.len();
-        let mut count = vec![0u32; n + 1];
-        for &k in &self.active_pairs {
-            let [i, j] = self.list.pairs[k as usize];
-            count[i as usize + 1] += 1;
-            count[j as usize + 1] += 1;
+    }
+
+    /// Moves the wall histories from the old active set's places to `indices`' (both
+    /// ascending): a particle that stops hands its histories back to the whole bed's store,
+    /// one that starts takes its own from there.
+    fn carry_wall_histories(&mut self, indices: &[u32]) {
+        let old = &self.active_indices;
+        let mut walls = Vec::with_capacity(indices.len());
+        let mut k = 0;
+        for &i in indices {
+            while k < old.len() && old[k] < i {
+                self.wall_history[old[k] as usize] = self.active_walls[k];
+                k += 1;
+            }
+            if k < old.len() && old[k] == i {
+                walls.push(self.active_walls[k]);
+                k += 1;
+            } else {
+                walls.push(self.wall_history[i as usize]);
+            }
         }
-        for i in 0..n {
-            count[i + 1] += count[i];
+        for (&i, w) in old[k..].iter().zip(&self.active_walls[k..]) {
+            self.wall_history[i as usize] = *w;
+        }
+        self.active_walls = walls;
+    }
+
+    /// Rebuilds the neighbour list and the active set when particles or the active region
+    /// have moved by half the skin.
+    ///
+    /// Long on purpose: the active-set and pair-list upkeep of one step share their buffers in the hot path.
+    pub fn prepare(&mut self) {
+        if !self.region_moved() && !self.list.needs_rebuild(&self.particles.position) {
+            return;
+        }
+        self.rebuilds += 1;
+        if self.region_at_build != Some(self.region) {
+            self.region_at_build = Some(self.region);
+            self.scan_whole_bed();
+        } else {
+            // Same region: only an active particle can have crossed its boundary.
+            let region = self.region;
+            let p = &mut self.particles;
+            for &i in &self.active_indices {
+                let i = i as usize;
+                if !region.is_none_or(|r| r.contains(&p.position[i])) {
+                    p.velocity[i] = Vector3::zeros();
+                    p.spin[i] = Vector3::zeros();
+                    self.active[i] = false;
+                }
+            }
+        }
+        let active = &self.active;
+        let indices: Vec<u32> = self
+            .near
+            .iter()
+            .copied()
+            .filter(|&i| active[i as usize])
+            .collect();
+        if indices != self.active_indices {
+            self.carry_wall_histories(&indices);
+            self.active_indices = indices;
+            for (k, &i) in self.active_indices.iter().enumerate() {
+                self.local_of[i as usize] = k as u32;
+            }
+        }
+        let m = self.active_indices.len();
+        self.force = vec![Vector3::zeros(); m];
+        self.torque = vec![Vector3::zeros(); m];
+        let p = &self.particles;
+        self.list
+            .rebuild_around(&p.position, &p.radius, &self.near, &self.active);
+        self.pair_load = vec![PairLoad::default(); self.list.pairs.len()];
+        // Incidence of the pairs per active particle, in pair order.
+        let mut count = vec![0u32; m + 1];
+        for &[i, j] in &self.list.pairs {
+            for k in [i, j] {
+                if self.active[k as usize] {
+                    count[self.local_of[k as usize] as usize + 1] += 1;
+                }
+            }
+        }
+        for k in 0..m {
+            count[k + 1] += count[k];
         }
         let mut fill = count.clone();
-        self.incidence = vec![0; count[n] as usize];
-        for (slot, &k) in self.active_pairs.iter().enumerate() {
-            let [i, j] = self.list.pairs[k as usize];
-            self.incidence[fill[i as usize] as usize] = (slot as u32) << 1;
-            fill[i as usize] += 1;
-            self.incidence[fill[j as usize] as usize] = ((slot as u32) << 1) | 1;
-            fill[j as usize] += 1;
+        self.incidence = vec![0; count[m] as usize];
+        for (slot, &[i, j]) in self.list.pairs.iter().enumerate() {
+            for (k, second) in [(i, 0), (j, 1)] {
+                if self.active[k as usize] {
+                    let local = self.local_of[k as usize] as usize;
+                    self.incidence[fill[local] as usize] = ((slot as u32) << 1) | second;
+                    fill[local] += 1;
+                }
+            }
         }
         self.incidence_start = count;
     }
@@ -253,15 +291,14 @@ impl GranularSystem {
         let dt = self.dt;
         let p = &self.particles;
         let active = &self.active;
-        let pairs = &self.list.pairs;
         let law = &self.particle_law;
-        self.active_pairs
+        self.list
+            .pairs
             .par_iter()
-            .zip(self.slot_history.par_iter_mut())
+            .zip(self.list.history.par_iter_mut())
             .zip(self.pair_load.par_iter_mut())
             .with_min_len(512)
-            .for_each(|((&k, history), load)| {
-                let [i, j] = pairs[k as usize];
+            .for_each(|((&[i, j], history), load)| {
                 *load = pair_load(p, active, law, i as usize, j as usize, history, dt);
             });
         let loads = &self.pair_load;
@@ -269,22 +306,18 @@ impl GranularSystem {
         let start = &self.incidence_start;
         let container = &self.container;
         let wall_law = &self.wall_law;
-        let span = self.span.clone();
-        let offset = span.start;
-        self.force[span.clone()]
-            .par_iter_mut()
-            .zip(self.torque[span.clone()].par_iter_mut())
-            .zip(self.wall_history[span].par_iter_mut())
+        self.active_indices
+            .par_iter()
+            .zip(self.force.par_iter_mut())
+            .zip(self.torque.par_iter_mut())
+            .zip(self.active_walls.par_iter_mut())
             .enumerate()
             .with_min_len(256)
-            .for_each(|(k, ((f, t), walls))| {
-                let i = k + offset;
+            .for_each(|(k, (((&i, f), t), walls))| {
+                let i = i as usize;
                 *f = Vector3::zeros();
                 *t = Vector3::zeros();
-                if !active[i] {
-                    return;
-                }
-                for &e in &incidence[start[i] as usize..start[i + 1] as usize] {
+                for &e in &incidence[start[k] as usize..start[k + 1] as usize] {
                     let load = &loads[(e >> 1) as usize];
                     if e & 1 == 0 {
                         *f += load.force_on_first;
@@ -294,8 +327,8 @@ impl GranularSystem {
                         *t += load.torque_on_second;
                     }
                 }
-                for (k, history) in walls.iter_mut().enumerate() {
-                    let (n, c) = container.wall(k);
+                for (w, history) in walls.iter_mut().enumerate() {
+                    let (n, c) = container.wall(w);
                     let r = p.radius[i];
                     let overlap = r - (n.dot(&p.position[i]) - c);
                     if overlap <= 0.0 {
@@ -321,10 +354,14 @@ impl GranularSystem {
             });
     }
 
-    /// Adds a force and torque on particle `i` (a moving body's contact), N and N m.
+    /// Adds a force and torque on particle `i` (a moving body's contact), N and N m; a
+    /// frozen particle does not move, so a load on it has no effect.
     pub fn add_load(&mut self, i: usize, force: Vector3<f64>, torque: Vector3<f64>) {
-        self.force[i] += force;
-        self.torque[i] += torque;
+        if self.active[i] {
+            let k = self.local_of[i] as usize;
+            self.force[k] += force;
+            self.torque[k] += torque;
+        }
     }
 
     /// Advances the active particles by one step (semi-implicit Euler).
@@ -332,28 +369,39 @@ impl GranularSystem {
         let dt = self.dt;
         let g = self.gravity;
         let p = &mut self.particles;
-        let active = &self.active[self.span.clone()];
-        let s = self.span.clone();
-        p.position[s.clone()]
-            .par_iter_mut()
-            .zip(p.velocity[s.clone()].par_iter_mut())
-            .zip(p.spin[s.clone()].par_iter_mut())
-            .zip(
-                self.force[s.clone()]
-                    .par_iter()
-                    .zip(self.torque[s.clone()].par_iter()),
-            )
-            .zip(p.mass[s.clone()].par_iter().zip(p.radius[s].par_iter()))
-            .enumerate()
-            .with_min_len(512)
-            .for_each(|(k, ((((x, v), w), (f, t)), (m, r)))| {
-                if !active[k] {
-                    return;
-                }
-                *v += dt * (f / *m + g);
-                *w += dt * t / (0.4 * m * r * r);
-                *x += dt * *v;
-            });
+        let advance = |x: &mut Vector3<f64>,
+                       v: &mut Vector3<f64>,
+                       w: &mut Vector3<f64>,
+                       (f, t): (&Vector3<f64>, &Vector3<f64>),
+                       (m, r): (f64, f64)| {
+            *v += dt * (f / m + g);
+            *w += dt * t / (0.4 * m * r * r);
+            *x += dt * *v;
+        };
+        if self.active_indices.len() == p.len() {
+            // Everything moves (a bed settling): one parallel pass over the arrays.
+            p.position
+                .par_iter_mut()
+                .zip(p.velocity.par_iter_mut())
+                .zip(p.spin.par_iter_mut())
+                .zip(self.force.par_iter().zip(self.torque.par_iter()))
+                .zip(p.mass.par_iter().zip(p.radius.par_iter()))
+                .with_min_len(512)
+                .for_each(|((((x, v), w), ft), (m, r))| advance(x, v, w, ft, (*m, *r)));
+        } else {
+            // A moving region: a few thousand scattered particles, cheaper in one pass than
+            // split across threads.
+            for (k, &i) in self.active_indices.iter().enumerate() {
+                let i = i as usize;
+                advance(
+                    &mut p.position[i],
+                    &mut p.velocity[i],
+                    &mut p.spin[i],
+                    (&self.force[k], &self.torque[k]),
+                    (p.mass[i], p.radius[i]),
+                );
+            }
+        }
         self.time += dt;
     }
 
@@ -413,5 +461,76 @@ fn pair_load(
         force_on_first: force,
         torque_on_first: (-arm_i * n).cross(&tangential) + rolling_moment,
         torque_on_second: (arm_j * n).cross(&(-tangential)) - rolling_moment,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bed::{BedSpec, generate};
+
+    /// With a moving region that jumps about, every rebuild lists exactly the pairs within
+    /// reach that involve an active particle (brute force over the whole bed), the active set
+    /// is exactly the particles inside the region, and every other particle stands still.
+    #[test]
+    fn a_moving_region_lists_exactly_the_pairs_it_needs() {
+        let spec = BedSpec {
+            length: 0.5,
+            width: 0.3,
+            depth: 0.06,
+            ..BedSpec::default()
+        };
+        let bed = generate(&spec, &mut |_| {}).expect("bed");
+        let mut sys = spec.system(bed.particles.clone());
+        let n = sys.particles.len();
+        for i in (0..n).step_by(5) {
+            sys.particles.velocity[i] = Vector3::new(0.4, 0.2, 0.3);
+        }
+        let skin = spec.skin();
+        let mut checked = 0;
+        for k in 0..1500 {
+            let x0 = 0.05 + 0.0002 * k as f64;
+            let grow = if (k / 200) % 2 == 0 { 0.0 } else { 0.04 };
+            sys.set_active_region(Some(Region {
+                lo: Vector3::new(x0 - grow, -0.1, f64::NEG_INFINITY),
+                hi: Vector3::new(x0 + 0.2, 0.1 + grow, 1.0),
+            }));
+            let before = sys.rebuilds();
+            let frozen: Vec<(usize, Vector3<f64>)> = (0..n)
+                .filter(|&i| !sys.active[i])
+                .map(|i| (i, sys.particles.position[i]))
+                .collect();
+            sys.prepare();
+            if sys.rebuilds() != before {
+                let p = &sys.particles;
+                let region = sys.region.expect("region");
+                let mut brute = Vec::new();
+                for i in 0..n {
+                    assert_eq!(
+                        sys.active[i],
+                        region.contains(&p.position[i]),
+                        "particle {i}"
+                    );
+                    for j in i + 1..n {
+                        let reach = p.radius[i] + p.radius[j] + skin;
+                        if (sys.active[i] || sys.active[j])
+                            && (p.position[i] - p.position[j]).norm() < reach
+                        {
+                            brute.push([i as u32, j as u32]);
+                        }
+                    }
+                }
+                assert_eq!(sys.list.pairs, brute, "step {k}");
+                checked += 1;
+            }
+            sys.compute_forces();
+            sys.integrate();
+            for (i, x) in frozen {
+                if !sys.active[i] {
+                    assert_eq!(sys.particles.position[i], x, "frozen particle {i} moved");
+                }
+            }
+        }
+        assert!(checked > 10, "{checked} rebuilds checked");
     }
 }
