@@ -76,7 +76,7 @@ impl Default for BedSpec {
         Self {
             slope_deg: 5.0,
             gravity: 1.62,
-            length: 5.0,
+            length: 6.5,
             width: 2.0,
             depth: 0.10,
             particle_diameter: 0.02,

@@ -18,7 +18,6 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use glissade_granular::bed::load_or_generate;
 use glissade_model::{Mode, RobotModel, Scenario, ScenarioConfig};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::atomic_file::write_atomically;
@@ -185,27 +184,59 @@ pub fn run_sweep(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
         .build()?;
-    let results: Vec<Result<(), StudyError>> = pool.install(|| {
-        pending
-            .par_iter()
-            .map(|run| {
-                let saved = execute(&model, config, run, options)?;
-                let failures = if saved.record.status == RunStatus::Ok {
-                    failed.load(Ordering::Relaxed)
-                } else {
-                    failed.fetch_add(1, Ordering::Relaxed) + 1
-                };
-                let json =
-                    serde_json::to_vec_pretty(&saved).map_err(|e| StudyError::Serialise {
-                        what: "a run record",
-                        message: e.to_string(),
-                    })?;
-                write_atomically(&record_path(&runs_dir, &run.id), &json)?;
-                progress.run_done(failures);
-                Ok(())
-            })
-            .collect()
+    // Longest expected runs first, each worker taking the next from one queue: the long
+    // granular replays start at once instead of ending the sweep on one busy core.
+    let mut order: Vec<usize> = (0..pending.len()).collect();
+    let cost: Vec<f64> = pending
+        .iter()
+        .map(|r| shard::expected_cost(config, r))
+        .collect();
+    order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]).then(a.cmp(&b)));
+    let next = AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<Result<(), StudyError>>>> = pending
+        .iter()
+        .map(|_| std::sync::Mutex::new(None))
+        .collect();
+    let run_one = |run: &PlannedRun| -> Result<(), StudyError> {
+        let saved = execute(&model, config, run, options)?;
+        let failures = if saved.record.status == RunStatus::Ok {
+            failed.load(Ordering::Relaxed)
+        } else {
+            failed.fetch_add(1, Ordering::Relaxed) + 1
+        };
+        let json = serde_json::to_vec_pretty(&saved).map_err(|e| StudyError::Serialise {
+            what: "a run record",
+            message: e.to_string(),
+        })?;
+        write_atomically(&record_path(&runs_dir, &run.id), &json)?;
+        progress.run_done(failures);
+        Ok(())
+    };
+    pool.scope(|scope| {
+        for _ in 0..options.jobs.max(1) {
+            scope.spawn(|_| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&index) = order.get(k) else {
+                        break;
+                    };
+                    let outcome = run_one(&pending[index]);
+                    if let Ok(mut slot) = results[index].lock() {
+                        *slot = Some(outcome);
+                    }
+                }
+            });
+        }
     });
+    let results: Vec<Result<(), StudyError>> = results
+        .into_iter()
+        .map(|slot| {
+            slot.into_inner()
+                .ok()
+                .flatten()
+                .unwrap_or_else(|| Err(StudyError::SweepFolder("a sweep worker stopped".into())))
+        })
+        .collect();
     progress.finish();
     results.into_iter().collect::<Result<Vec<()>, _>>()?;
     Ok(pending.len())
@@ -280,11 +311,16 @@ fn prepare_beds(
             .granular
             .bed
             .bed_spec(run.slope_deg, config.gravity_mps2);
-        progress.stage(&format!(
-            "preparing the granular bed at {} deg",
-            run.slope_deg
-        ));
-        load_or_generate(&spec, &config.granular.bed.cache_dir, &mut |_| {})?;
+        let what = format!("preparing the granular bed at {} deg", run.slope_deg);
+        progress.stage(&what);
+        let mut shown = 0;
+        load_or_generate(&spec, &config.granular.bed.cache_dir, &mut |fraction| {
+            let percent = (100.0 * fraction) as u32;
+            if percent > shown {
+                shown = percent;
+                progress.stage(&format!("{what}: {percent} %"));
+            }
+        })?;
     }
     Ok(ready.len())
 }
