@@ -71,22 +71,20 @@ pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
     // moving (the 20 mm default bed), and the rigid run it replays.
     const REPLAY_S_PER_S: f64 = 25.0;
     let window = config.distance_m / run.speed_mps.max(1e-3);
+    // The rigid sliding run (a replay re-simulates its own first).
+    let rigid_slide =
+        (SLIDE_LEAD_IN_S + window) * SLIDE_S_PER_S_PER_SUBSTEP * config.slide.substeps as f64;
     match run.mode {
         Mode::Walk => {
             let substep_factor = 0.4 + 0.6 * config.walk.substeps as f64;
             (WALK_LEAD_IN_S + window) * WALK_S_PER_S * substep_factor
         }
-        Mode::Slide => {
-            (SLIDE_LEAD_IN_S + window) * SLIDE_S_PER_S_PER_SUBSTEP * config.slide.substeps as f64
-        }
+        Mode::Slide => rigid_slide,
         Mode::SlideGranular => {
-            let rigid = (SLIDE_LEAD_IN_S + window)
-                * SLIDE_S_PER_S_PER_SUBSTEP
-                * config.slide.substeps as f64;
             // Moving particles scale with the robot's footprint over the particle's area.
             let d = config.granular.bed.particle_diameter;
             let particle_factor = (0.02 / d).powi(2);
-            rigid + (SLIDE_LEAD_IN_S + window) * REPLAY_S_PER_S * particle_factor
+            rigid_slide + (SLIDE_LEAD_IN_S + window) * REPLAY_S_PER_S * particle_factor
         }
     }
 }
