@@ -8,7 +8,8 @@
 //!   rigid body of the whole robot;
 //! - [`Scenario`]: the validated physical conditions of a run, and [`Mode`] its mode;
 //! - [`Observation`] and [`JointTorques`]: what a controller reads and what it returns;
-//! - [`Ramp`] and [`StartState`]: the ramp's geometry and the pose a run starts from.
+//! - [`Ramp`] and [`StartState`]: the ramp's geometry and the pose a run starts from;
+//! - [`Course`]: a downhill profile of segments with rounded junctions (the traverse).
 //!
 //! This crate never names a physics engine: a controller that depends on it alone cannot
 //! reach the simulator.
@@ -16,6 +17,7 @@
 mod actuator_reading;
 pub mod actuators;
 pub mod composite;
+pub mod course;
 pub mod kinematics;
 pub mod leg;
 pub mod leg_dynamics;
@@ -29,6 +31,7 @@ pub mod start_state;
 mod urdf_reading;
 
 pub use actuators::{ActuatorPreset, JointDynamics, STICKING_SPEED};
+pub use course::{Course, CourseError, Profile, Segment, SurfacePoint};
 pub use kinematics::{LegGeometry, Unreachable};
 pub use leg::{Leg, LegJoint, NUM_JOINTS, joint_name};
 pub use mode::{Mode, RunSetup, WalkPreset};

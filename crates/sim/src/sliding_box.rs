@@ -1,4 +1,4 @@
-//! A rigid box on the ramp, with the same ground collider and friction hook as the robot's
+//! A rigid box on the ramp (or a course), with the same ground collider and friction hook as the robot's
 //! world: the reference case that checks the static/dynamic friction model against the
 //! analytic solution of a block on an incline.
 
@@ -8,6 +8,7 @@ use rapier3d::prelude::*;
 use crate::convert::{pose, to_na, to_rapier};
 use crate::friction::GroundFriction;
 use crate::ground::RampPhysics;
+use glissade_model::course::Course;
 use glissade_model::ramp::Ramp;
 use glissade_model::scenario::Scenario;
 
@@ -25,10 +26,48 @@ impl SlidingBox {
     /// ramp of `scenario`, moving downhill at `speed` (m/s). The box counts as torso for the
     /// friction model (mu_s / mu_d).
     pub fn new(scenario: &Scenario, mass: f64, half_extents: Vector3<f64>, speed: f64) -> Self {
-        let mut empty = RampPhysics::new(scenario);
+        Self::build(
+            RampPhysics::new(scenario),
+            scenario,
+            &Vector3::zeros(),
+            mass,
+            half_extents,
+            speed,
+        )
+    }
+
+    /// The same box on `course`, `arclength` m along its path, aligned with the surface there
+    /// (its other conditions from `scenario`).
+    pub fn on_course(
+        scenario: &Scenario,
+        course: &Course,
+        arclength: f64,
+        mass: f64,
+        half_extents: Vector3<f64>,
+        speed: f64,
+    ) -> Self {
+        let origin = course.at(arclength).position;
+        Self::build(
+            RampPhysics::on_course(scenario, course, arclength),
+            scenario,
+            &origin,
+            mass,
+            half_extents,
+            speed,
+        )
+    }
+
+    fn build(
+        mut empty: RampPhysics,
+        scenario: &Scenario,
+        origin: &Vector3<f64>,
+        mass: f64,
+        half_extents: Vector3<f64>,
+        speed: f64,
+    ) -> Self {
         let ramp = empty.ramp;
         let physics = &mut empty.physics;
-        let start = ramp.to_world(&Vector3::new(0.0, 0.0, half_extents.z));
+        let start = origin + ramp.to_world(&Vector3::new(0.0, 0.0, half_extents.z));
         let body = physics.bodies.insert(
             RigidBodyBuilder::dynamic()
                 .pose(pose(&start, &ramp.rotation()))
@@ -66,6 +105,16 @@ impl SlidingBox {
     pub fn distance_downhill(&self) -> f64 {
         let p = to_na(self.physics.bodies[self.body].translation());
         (p - self.start).dot(&self.ramp.downhill())
+    }
+
+    /// Centre of the box, world frame, m.
+    pub fn position(&self) -> Vector3<f64> {
+        to_na(self.physics.bodies[self.body].translation())
+    }
+
+    /// Velocity of the box centre, world frame, m/s.
+    pub fn velocity(&self) -> Vector3<f64> {
+        to_na(self.physics.bodies[self.body].linvel())
     }
 
     /// Velocity of the box along the downhill direction, m/s.

@@ -1,4 +1,5 @@
-//! The rapier world of one run: ramp, gravity, ground friction and the Aliengo multibody.
+//! The rapier world of one run: ramp or course, gravity, ground friction and the Aliengo
+//! multibody.
 //!
 //! A step is three named stages, in the order MuJoCo's `mj_step1` / control / `mj_step2`
 //! use: the controller reads [`World::observe`], hands torques to [`World::apply`], and
@@ -15,6 +16,7 @@ use crate::friction::GroundFriction;
 use crate::ground::RampPhysics;
 use crate::robot_assembly::{RobotHandles, insert_robot};
 use glissade_model::JointDynamics;
+use glissade_model::course::Course;
 use glissade_model::leg::{Leg, NUM_JOINTS};
 use glissade_model::observation::{BaseState, Contact, Imu, JointState, JointTorques, Observation};
 use glissade_model::ramp::Ramp;
@@ -59,8 +61,40 @@ impl World {
         scenario: &Scenario,
         start: &StartState,
     ) -> Result<Self, WorldError> {
+        let empty = RampPhysics::new(scenario);
+        let ramp = empty.ramp;
+        Self::build(model, scenario, empty, start, &Vector3::zeros(), &ramp)
+    }
+
+    /// Builds a world whose ground is `course`, with the gravity, friction and integration
+    /// settings of `scenario` (its slope and ramp length are not used), and the robot of
+    /// `model` at `start`, read in the course's local surface frame `arclength` m along its
+    /// path (x downhill along the surface, z along its normal). [`World::ramp`] is then the
+    /// course's tangent plane at that point.
+    pub fn on_course(
+        model: &RobotModel,
+        scenario: &Scenario,
+        course: &Course,
+        arclength: f64,
+        start: &StartState,
+    ) -> Result<Self, WorldError> {
+        let empty = RampPhysics::on_course(scenario, course, arclength);
+        let ramp = empty.ramp;
+        let origin = course.at(arclength).position;
+        Self::build(model, scenario, empty, start, &origin, &ramp)
+    }
+
+    /// The world of `empty` with the robot placed at `start`, read in the frame of `frame`
+    /// moved to `origin`.
+    fn build(
+        model: &RobotModel,
+        scenario: &Scenario,
+        mut empty: RampPhysics,
+        start: &StartState,
+        origin: &Vector3<f64>,
+        frame: &Ramp,
+    ) -> Result<Self, WorldError> {
         check_start(start)?;
-        let mut empty = RampPhysics::new(scenario);
         let robot = insert_robot(&mut empty.physics, model)?;
         let friction = empty.friction(scenario, robot.torso.clone());
         let RampPhysics {
@@ -86,19 +120,19 @@ impl World {
             feet: [Contact::default(); 4],
             belly: Contact::default(),
         };
-        let base_position = ramp.to_world(&start.base_position);
-        let base_orientation = ramp.rotation() * start.base_orientation;
+        let base_position = origin + frame.to_world(&start.base_position);
+        let base_orientation = frame.rotation() * start.base_orientation;
         world.place(
             &base_position,
             &base_orientation,
             &model.clamp_to_limits(&start.joint_positions),
         );
-        world.set_base_velocity(&ramp.to_world(&start.base_velocity));
+        world.set_base_velocity(&frame.to_world(&start.base_velocity));
         world.base_velocity_before = world.base_state().linear_velocity;
         Ok(world)
     }
 
-    /// The ramp of this world.
+    /// The ramp of this world (on a course: its tangent plane where the robot started).
     pub fn ramp(&self) -> &Ramp {
         &self.ramp
     }
