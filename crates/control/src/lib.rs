@@ -4,11 +4,15 @@
 //!
 //! - [`slide`]: the sliding controller (front-leg thrust on the belly shell);
 //! - [`walk`]: the trot under the convex MPC of [`mpc`];
-//! - [`switch`]: the block that routes exactly one controller's torques to the joints.
+//! - [`switch`]: the block that routes exactly one controller's torques to the joints;
+//! - [`transition`]: lying down and standing up as manoeuvres of the legs;
+//! - [`mode_switch`]: the traverse's switch, which changes mode through those manoeuvres.
 
+pub mod mode_switch;
 pub mod mpc;
 pub mod slide;
 pub mod switch;
+pub mod transition;
 pub mod walk;
 
 pub use glissade_model::{JointTorques, Observation};

@@ -63,10 +63,31 @@ struct TerrainState {
 #[derive(Clone, Copy, Debug)]
 struct Calibration {
     terrain: TerrainFrame,
+    /// Gravity in the terrain frame, m/s^2.
     gravity: Vector3<f64>,
+    /// Its magnitude, m/s^2.
+    g: f64,
     height: f64,
     shift: f64,
     lateral_reference: f64,
+    /// The point the lateral reference was taken at, world frame.
+    lateral_point: Vector3<f64>,
+}
+
+impl Calibration {
+    /// The calibration for `terrain`, the rest kept: gravity turned into it, the slope's
+    /// height and foothold shift, the lateral reference re-expressed.
+    fn on(&self, terrain: TerrainFrame, params: &WalkParams) -> Self {
+        let slope = terrain.slope();
+        Self {
+            terrain,
+            gravity: terrain.vector_to_terrain(&Vector3::new(0.0, 0.0, -self.g)),
+            height: params.height(slope),
+            shift: params.foothold_shift(slope),
+            lateral_reference: terrain.point_to_terrain(&self.lateral_point).y,
+            ..*self
+        }
+    }
 }
 
 /// The MPC walker.
@@ -93,6 +114,8 @@ pub struct WalkController {
     x_ref: Vec<State>,
     stance: Vec<[bool; 4]>,
     lever: Vec<[Vector3<f64>; 4]>,
+    /// Where each foot last stood loaded, world frame (terrain tracking).
+    footprints: [Option<Vector3<f64>>; 4],
     measuring: bool,
 }
 
@@ -165,6 +188,7 @@ impl WalkController {
             x_ref,
             stance,
             lever,
+            footprints: [None; 4],
             measuring: false,
             params,
         })
@@ -236,6 +260,7 @@ impl WalkController {
                     ])
         });
         let terrain = TerrainFrame::from_feet(&feet_world, self.foot_radius);
+        self.footprints = feet_world.map(Some);
         // At rest the IMU reads the specific force -g: its magnitude is the local gravity.
         let g = obs.imu.linear_acceleration.norm();
         let gravity = terrain.vector_to_terrain(&Vector3::new(0.0, 0.0, -g));
@@ -244,10 +269,46 @@ impl WalkController {
         self.calibration = Some(Calibration {
             terrain,
             gravity,
+            g,
             height: self.params.height(slope),
             shift: self.params.foothold_shift(slope),
             lateral_reference: state_com_y,
+            lateral_point: obs.base.position,
         });
+    }
+
+    /// The slope of the ground as the walker estimates it (from its feet), rad; `None` before
+    /// the stand-up's end.
+    pub fn terrain_slope(&self) -> Option<f64> {
+        self.calibration.map(|c| c.terrain.slope())
+    }
+
+    /// Terrain tracking: remembers where each loaded stance foot stands, and at each MPC
+    /// solve moves the terrain plane towards the plane of the four latest footprints, with
+    /// the time constant `terrain_tracking_s` (a first-order filter on its normal and
+    /// origin, so that one misplaced foot does not tilt the plan at once).
+    fn track_terrain(&mut self, obs: &Observation, stance: &[bool; 4]) -> Option<Calibration> {
+        let cal = self.calibration?;
+        let r_wb = obs.base.orientation.to_rotation_matrix();
+        for (i, &in_stance) in stance.iter().enumerate() {
+            if in_stance && obs.feet[i].in_contact {
+                let k = 3 * i;
+                let q = [obs.joints.q[k], obs.joints.q[k + 1], obs.joints.q[k + 2]];
+                self.footprints[i] =
+                    Some(obs.base.position + r_wb * self.legs[i].foot_position(&q));
+            }
+        }
+        let feet = [
+            self.footprints[0]?,
+            self.footprints[1]?,
+            self.footprints[2]?,
+            self.footprints[3]?,
+        ];
+        let measured = TerrainFrame::from_feet(&feet, self.foot_radius);
+        let blend = (self.params.mpc_period_s / self.params.terrain_tracking_s).min(1.0);
+        let normal = cal.terrain.normal() + blend * (measured.normal() - cal.terrain.normal());
+        let origin = cal.terrain.origin + blend * (measured.origin - cal.terrain.origin);
+        Some(cal.on(TerrainFrame::from_plane(&origin, &normal), &self.params))
     }
 
     /// Planned touchdown point of `leg` touching down `dt_touchdown` from now.
@@ -259,8 +320,28 @@ impl WalkController {
     }
 }
 
-/// The nominal standing pose: trunk parallel to the ramp at the slope's height, feet under
-/// the thighs, shifted downhill by the slope's foothold shift.
+/// The nominal standing feet (LF, RF, LH, RH) in the base frame: trunk parallel to the ramp
+/// at the slope's height, feet under the thighs, shifted downhill by the slope's foothold
+/// shift.
+pub(crate) fn standing_feet(
+    legs: &[LegGeometry; 4],
+    params: &WalkParams,
+    slope_rad: f64,
+    foot_radius: f64,
+) -> [Vector3<f64>; 4] {
+    let height = params.height(slope_rad);
+    let shift = params.foothold_shift(slope_rad);
+    std::array::from_fn(|i| {
+        let g = &legs[i];
+        Vector3::new(
+            g.hip_origin.x + shift,
+            g.hip_origin.y + g.hip_offset_y,
+            foot_radius - height,
+        )
+    })
+}
+
+/// The nominal standing pose: the joint angles of [`standing_feet`].
 fn standing_joints(
     legs: &[LegGeometry; 4],
     params: &WalkParams,
@@ -268,18 +349,13 @@ fn standing_joints(
     foot_radius: f64,
 ) -> Result<[f64; NUM_JOINTS], WalkSetupError> {
     let mut q = [0.0; NUM_JOINTS];
-    let height = params.height(slope_rad);
-    let shift = params.foothold_shift(slope_rad);
+    let feet = standing_feet(legs, params, slope_rad, foot_radius);
     for leg in Leg::ALL {
-        let g = &legs[leg.index()];
-        let foot = Vector3::new(
-            g.hip_origin.x + shift,
-            g.hip_origin.y + g.hip_offset_y,
-            foot_radius - height,
-        );
-        let solution = g.inverse(&foot).map_err(|_| WalkSetupError::Unreachable {
-            slope_deg: slope_rad.to_degrees(),
-            leg: leg.name(),
+        let solution = legs[leg.index()].inverse(&feet[leg.index()]).map_err(|_| {
+            WalkSetupError::Unreachable {
+                slope_deg: slope_rad.to_degrees(),
+                leg: leg.name(),
+            }
         })?;
         for j in LegJoint::ALL {
             q[leg.joint_index(j)] = solution[j.index()];
@@ -298,7 +374,7 @@ impl Controller for WalkController {
             self.calibrate(obs);
             self.next_solve_time = t;
         }
-        let Some(cal) = self.calibration else {
+        let Some(mut cal) = self.calibration else {
             return self.stand_torques(obs);
         };
         let gait_time = t - self.walk_start();
@@ -311,8 +387,16 @@ impl Controller for WalkController {
         if gait_time >= self.params.speed_ramp_s + 1.0 / self.gait.frequency {
             self.measuring = true;
         }
+        let solve_now = t + 1e-9 >= self.next_solve_time;
+        if solve_now && self.params.terrain_tracking_s > 0.0 && gait_time >= 0.0 {
+            let stance = Leg::ALL.map(|leg| self.gait.swing_progress(leg, gait_time).is_none());
+            if let Some(tracked) = self.track_terrain(obs, &stance) {
+                self.calibration = Some(tracked);
+                cal = tracked;
+            }
+        }
         let s = self.terrain_state(obs, &cal.terrain);
-        if t + 1e-9 >= self.next_solve_time {
+        if solve_now {
             self.solve_mpc(&s, &cal, gait_time, speed);
             self.next_solve_time += self.params.mpc_period_s;
         }

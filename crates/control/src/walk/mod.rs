@@ -7,5 +7,6 @@ pub mod params;
 pub mod swing;
 pub mod terrain;
 
+pub(crate) use controller::standing_feet;
 pub use controller::{WalkController, WalkSetupError};
 pub use params::{TorqueLayer, WalkParams, WalkPreset};

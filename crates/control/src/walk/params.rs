@@ -82,6 +82,11 @@ pub struct WalkParams {
     /// Commanded torques are clipped to this fraction of each joint's effort limit
     /// (reference: 0.9; efficient: 1.0, the world's own clamp).
     pub torque_limit_fraction: f64,
+    /// Time constant with which the trotting walker follows the plane of its feet, s
+    /// (default 0: the plane found at the end of the stand-up is kept, as on a ramp of one
+    /// slope; the traverse sets 0.3 s, about half a gait cycle, on a course whose slope
+    /// changes).
+    pub terrain_tracking_s: f64,
 }
 
 impl Default for WalkParams {
@@ -149,6 +154,7 @@ impl WalkParams {
             damping_compensation: true,
             friction_compensation: true,
             torque_limit_fraction: 1.0,
+            terrain_tracking_s: 0.0,
         }
     }
 }
@@ -288,6 +294,12 @@ impl WalkParams {
                 self.torque_limit_fraction,
                 self.torque_limit_fraction > 0.0 && self.torque_limit_fraction <= 1.0,
                 "0 < fraction <= 1",
+            ),
+            (
+                "terrain_tracking_s",
+                self.terrain_tracking_s,
+                self.terrain_tracking_s >= 0.0,
+                ">= 0 s (0: keep the stand-up's plane)",
             ),
         ];
         for (field, value, ok, allowed) in checks {

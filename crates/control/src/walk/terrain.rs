@@ -21,6 +21,12 @@ impl TerrainFrame {
         if normal.z < 0.0 {
             normal = -normal;
         }
+        let centre = feet.iter().sum::<Vector3<f64>>() / 4.0;
+        Self::from_plane(&(centre - normal.normalize() * foot_radius), &normal)
+    }
+
+    /// The frame of the plane through `origin` with upward normal `normal` (any length).
+    pub fn from_plane(origin: &Vector3<f64>, normal: &Vector3<f64>) -> Self {
         let normal = normal.normalize();
         let up = Vector3::z();
         let descent = -(up - normal * up.dot(&normal));
@@ -31,11 +37,15 @@ impl TerrainFrame {
         };
         let y = normal.cross(&x);
         let rotation = Rotation3::from_basis_unchecked(&[x, y, normal]);
-        let centre = feet.iter().sum::<Vector3<f64>>() / 4.0;
         Self {
-            origin: centre - normal * foot_radius,
+            origin: *origin,
             rotation,
         }
+    }
+
+    /// Upward unit normal, world frame.
+    pub fn normal(&self) -> Vector3<f64> {
+        self.rotation * Vector3::z()
     }
 
     /// Slope of the plane, rad.
