@@ -116,6 +116,55 @@ pub enum Command {
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
     },
+    /// Cross a course of changing slope (default: the crater wall) walking, sliding, or
+    /// deciding on the way, and print the record of each policy.
+    Traverse(TraverseArgs),
+}
+
+/// The traverse policies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PolicyArg {
+    /// Walk the whole course.
+    Walk,
+    /// Slide the whole course.
+    Slide,
+    /// Decide on the way from proprioception and the locomotion map.
+    Adaptive,
+    /// Plan every segment knowing the profile and the friction.
+    Oracle,
+    /// The four, one after the other (a JSON array with --json).
+    All,
+}
+
+/// Arguments of `glissade traverse`.
+#[derive(Debug, clap::Args)]
+pub struct TraverseArgs {
+    /// The course's TOML profile (default: the embedded crater wall, configs/crater_wall.toml).
+    #[arg(long)]
+    pub profile: Option<PathBuf>,
+    /// Which policy.
+    #[arg(long, value_enum, default_value_t = PolicyArg::All)]
+    pub policy: PolicyArg,
+    /// A sweep folder whose conditions.csv is the locomotion map (default: the embedded map
+    /// of the default sweep).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// Torso static friction of the ground (mu_d = 0.85 mu_s).
+    #[arg(long = "mu-s", default_value_t = 0.6)]
+    pub mu_s: f64,
+    /// Seed of the start perturbation.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Log the traverse as a ROS 2 bag (MCAP) here (one policy only).
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Draw the figure (profile coloured by mode, cumulative energy) to this PNG, and the
+    /// same as SVG next to it.
+    #[arg(long)]
+    pub figure: Option<PathBuf>,
+    /// Print JSON (an object, or an array of the four with --policy all).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `glissade export`.

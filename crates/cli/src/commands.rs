@@ -15,7 +15,7 @@ use glissade_study::model::scenario::LUNAR_GRAVITY;
 use glissade_study::model::{Mode, RobotModel, Scenario, ScenarioConfig};
 use glissade_study::rigid_run::{BagLog, run_rigid};
 use glissade_study::run_config::{ControllerParams, RunConfig};
-use glissade_study::sim::bag::read_bag;
+use glissade_study::sim::bag::{BagWriter, read_bag};
 use glissade_study::summary::write_summary;
 use glissade_study::sweep::config::SweepConfig;
 use glissade_study::sweep::merge::merge_shards;
@@ -24,8 +24,16 @@ use glissade_study::sweep::{
     SavedRun, SweepOptions, load_config, load_runs, prepare_granular_beds, run_sweep,
 };
 
-use crate::args::{Cli, Command, CotArgs, ExportArgs, ReplayArgs, RunArgs, SweepArgs};
-use crate::print::{print_cot, print_model, print_record};
+use glissade_study::traverse::figure::draw_traverse_figure;
+use glissade_study::traverse::locomotion_map::LocomotionMap;
+use glissade_study::traverse::policy::PolicyKind;
+use glissade_study::traverse::profile_file::load_course;
+use glissade_study::traverse::{TraverseSettings, bag_metadata, run_policies, run_traverse};
+
+use crate::args::{
+    Cli, Command, CotArgs, ExportArgs, PolicyArg, ReplayArgs, RunArgs, SweepArgs, TraverseArgs,
+};
+use crate::print::{print_cot, print_model, print_record, print_traverses};
 use crate::progress::{ReplayBar, SweepBar};
 
 /// Runs a parsed command.
@@ -76,7 +84,46 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Merge { out, dirs } => merge(&out, &dirs),
         Command::Export(args) => export(&args),
         Command::Cot(args) => cot(&args),
+        Command::Traverse(args) => traverse(&args),
     }
+}
+
+/// `glissade traverse`: the policies over the course, their records, and the figure.
+fn traverse(args: &TraverseArgs) -> anyhow::Result<()> {
+    let model = RobotModel::aliengo()?;
+    let course = load_course(args.profile.as_deref())?;
+    let map = match &args.map {
+        Some(dir) => LocomotionMap::from_dir(dir)?,
+        None => LocomotionMap::embedded()?,
+    };
+    let policies: Vec<PolicyKind> = match args.policy {
+        PolicyArg::Walk => vec![PolicyKind::Walk],
+        PolicyArg::Slide => vec![PolicyKind::Slide],
+        PolicyArg::Adaptive => vec![PolicyKind::Adaptive],
+        PolicyArg::Oracle => vec![PolicyKind::Oracle],
+        PolicyArg::All => PolicyKind::ALL.to_vec(),
+    };
+    let settings = TraverseSettings::new(args.mu_s, args.seed);
+    let records = match (&args.log, policies.as_slice()) {
+        (Some(path), &[policy]) => {
+            let mut bag = BagWriter::create(path, &bag_metadata(&course, policy, &settings)?, 1)?;
+            let record = run_traverse(&model, &course, &map, policy, &settings, Some(&mut bag))?;
+            bag.finish()?;
+            vec![record]
+        }
+        (Some(_), _) => anyhow::bail!(
+            "--log records one traverse: choose one --policy (walk, slide, adaptive or oracle)"
+        ),
+        (None, _) => run_policies(&model, &course, &map, &policies, &settings)?,
+    };
+    if let Some(path) = &args.figure {
+        draw_traverse_figure(path, &course, &records)?;
+    }
+    print_traverses(
+        &records,
+        args.json && args.policy == PolicyArg::All,
+        args.json,
+    )
 }
 
 fn builtin_model() -> anyhow::Result<RobotModel> {

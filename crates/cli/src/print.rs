@@ -4,6 +4,7 @@
 use glissade_study::cot::run_cot::RunCot;
 use glissade_study::model::{Leg, LegJoint, RobotModel, joint_name};
 use glissade_study::run_record::RunRecord;
+use glissade_study::traverse::record::TraverseRecord;
 
 /// Prints `record` as a table, or as one JSON object.
 pub fn print_record(record: &RunRecord, json: bool) -> anyhow::Result<()> {
@@ -11,6 +12,54 @@ pub fn print_record(record: &RunRecord, json: bool) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(record)?);
     } else {
         print_table(record);
+    }
+    Ok(())
+}
+
+/// Prints traverse records: a JSON array (`array`), one JSON object per record (`json`), or
+/// a table of the records and each one's timeline.
+pub fn print_traverses(records: &[TraverseRecord], array: bool, json: bool) -> anyhow::Result<()> {
+    if array {
+        println!("{}", serde_json::to_string(records)?);
+        return Ok(());
+    }
+    if json {
+        for r in records {
+            println!("{}", serde_json::to_string(r)?);
+        }
+        return Ok(());
+    }
+    println!(
+        "{:<9} {:<8} {:>9} {:>9} {:>9} {:>7} {:>6}  failure",
+        "policy", "status", "energy J", "dist m", "time s", "CoT", "trans."
+    );
+    for r in records {
+        println!(
+            "{:<9} {:<8} {:>9.1} {:>9.2} {:>9.1} {:>7} {:>6}  {}",
+            r.policy.label(),
+            r.status.label(),
+            r.energy_j,
+            r.distance_m,
+            r.duration_s,
+            r.cot.map_or("-".to_string(), |c| format!("{c:.3}")),
+            r.transitions,
+            r.failure.as_deref().unwrap_or("")
+        );
+    }
+    for r in records {
+        println!("\n{} (mu_s {}, seed {}):", r.policy.label(), r.mu_s, r.seed);
+        for e in &r.timeline {
+            println!(
+                "  {:<9} {:>6.2} -> {:>6.2} m  {:>6.1} s  {:>7.1} J  slope est. {:>5.1} deg  {}",
+                e.activity,
+                e.start_m,
+                e.end_m,
+                e.duration_s,
+                e.energy_j,
+                e.slope_estimate_deg,
+                e.outcome
+            );
+        }
     }
     Ok(())
 }

@@ -320,11 +320,12 @@ fn activity_of(mode: LocomotionMode) -> Activity {
     }
 }
 
-/// The slope under a trunk that lies parallel to the ground and faces downhill along world
-/// +x: the pitch of its forward axis below the horizontal, rad.
+/// The slope under a trunk that lies parallel to the ground: the angle of its up axis from
+/// the vertical, rad (whatever its heading: a slider that has turned sideways still reads
+/// the slope it lies on).
 pub fn trunk_slope(obs: &Observation) -> f64 {
-    let forward = obs.base.orientation * Vector3::x();
-    (-forward.z).clamp(-1.0, 1.0).asin()
+    let up = obs.base.orientation * Vector3::z();
+    up.z.clamp(-1.0, 1.0).acos()
 }
 
 impl Controller for ModeSwitch {

@@ -35,7 +35,8 @@ pub struct Profile {
     /// over its own length at a 25 degree change of slope).
     #[serde(default = "default_junction_radius")]
     pub junction_radius_m: f64,
-    /// Width across the slope, m (default 4, as the ramp).
+    /// Width across the slope, m (default 8: a crater wall is wide, and the slider, which
+    /// nobody steers, drifted 1.7 m sideways over the 16 m of the default course).
     #[serde(default = "default_width")]
     pub width_m: f64,
     /// The segments, from the top down.
@@ -50,7 +51,7 @@ fn default_junction_radius() -> f64 {
     1.0
 }
 fn default_width() -> f64 {
-    4.0
+    8.0
 }
 
 impl Profile {

@@ -178,7 +178,8 @@ pub fn run_episode(
     Ok(Episode { record, log })
 }
 
-fn diverged(obs: &Observation) -> Option<String> {
+/// Why the robot's state shows a diverged simulation, if it does.
+pub(crate) fn diverged(obs: &Observation) -> Option<String> {
     let finite = obs.base.position.iter().all(|v| v.is_finite())
         && obs.base.linear_velocity.iter().all(|v| v.is_finite())
         && obs

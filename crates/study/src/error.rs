@@ -66,6 +66,14 @@ pub enum StudyError {
         /// What is accepted.
         allowed: String,
     },
+    /// A traverse profile that cannot be read or makes no course.
+    #[error("profile {source_name}: {message}")]
+    Profile {
+        /// The file (or `embedded`).
+        source_name: String,
+        /// What is wrong with it.
+        message: String,
+    },
     /// A sweep folder that cannot be used as asked.
     #[error("{0}")]
     SweepFolder(String),

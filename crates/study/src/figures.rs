@@ -13,7 +13,7 @@ use plotters::prelude::*;
 use crate::analysis::Analysis;
 use crate::error::StudyError;
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 const SIZE: (u32, u32) = (960, 640);
 static REGISTER_FONT: Once = Once::new();
 
@@ -35,7 +35,7 @@ struct Figure {
     legend: SeriesLabelPosition,
 }
 
-fn register_font() -> Result<(), StudyError> {
+pub(crate) fn register_font() -> Result<(), StudyError> {
     let mut result = Ok(());
     REGISTER_FONT.call_once(|| {
         result = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())

@@ -9,7 +9,8 @@
 //! - [`run_record`]: the record of a run, made by its one builder; [`run_config`]: the
 //!   whole configuration of a run, stored in its bag;
 //! - [`sweep`]: the protocol's grid in parallel, resumable; [`analysis`], [`figures`] and
-//!   [`summary`]: the tables, figures and report of a sweep.
+//!   [`summary`]: the tables, figures and report of a sweep;
+//! - [`traverse`]: a course of changing slope, walked, slid or decided on the way.
 //!
 //! Errors are [`StudyError`]; a run that fails is never an error but a labelled record.
 //! The engine-free core, the simulator, the DEM, the controllers and the CoT stage are
@@ -29,6 +30,7 @@ pub mod run_log;
 pub mod run_record;
 pub mod summary;
 pub mod sweep;
+pub mod traverse;
 
 pub use error::StudyError;
 pub use glissade_control as control;

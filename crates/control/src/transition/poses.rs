@@ -15,13 +15,15 @@
 
 use glissade_model::{Leg, LegGeometry, NUM_JOINTS, RobotModel};
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 use crate::slide::SlideController;
 use crate::transition::manoeuvre::{Goal, Manoeuvre, Phase, Until};
 use crate::walk::{WalkParams, standing_feet};
 
 /// Gains and timings of the transitions, with documented defaults.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct TransitionParams {
     /// Joint stiffness while the legs carry the trunk, N m/rad (default 150, the walker's
     /// stand-up gain).
