@@ -54,6 +54,13 @@ pub struct SlideParams {
     pub hind_damping: [f64; 3],
     /// Settle time on the belly before the front legs start, s (default 1.0).
     pub settle_time_s: f64,
+    /// Heading gain, 1/rad (default 0: no steering, SPEC's `p_steer = 0`). When positive,
+    /// the front feet's strokes are scaled by `1 -+ k e` (left, right; at most +-0.8), where
+    /// `e` is the angle from the trunk's forward axis to the fall line, found from the IMU
+    /// (gravity projected on the trunk's plane): the foot on the side the robot must turn
+    /// away from pushes harder. The traverse steers with 1.0: over a long slide the
+    /// unsteered robot spins round.
+    pub steer_gain_per_rad: f64,
 }
 
 impl Default for SlideParams {
@@ -75,6 +82,7 @@ impl Default for SlideParams {
             hind_stiffness: [60.0; 3],
             hind_damping: [2.0; 3],
             settle_time_s: 1.0,
+            steer_gain_per_rad: 0.0,
         }
     }
 }
@@ -163,6 +171,12 @@ impl SlideParams {
                 self.settle_time_s >= 0.0,
                 ">= 0 s",
             ),
+            (
+                "steer_gain_per_rad",
+                self.steer_gain_per_rad,
+                (0.0..=10.0).contains(&self.steer_gain_per_rad),
+                "0 <= k <= 10 per rad (0: no steering)",
+            ),
         ];
         for (field, value, ok, allowed) in scalar {
             if !(value.is_finite() && ok) {
@@ -221,6 +235,8 @@ pub struct SlideController {
     references: [FootReference; 2],
     next_sample_time: Option<f64>,
     unreachable_samples: u64,
+    /// Stroke scale of each front foot (LF, RF), from the heading error.
+    stroke_scale: [f64; 2],
     measuring: bool,
 }
 
@@ -280,6 +296,7 @@ impl SlideController {
             references,
             next_sample_time: None,
             unreachable_samples: 0,
+            stroke_scale: [1.0; 2],
             measuring: false,
         })
     }
@@ -308,7 +325,8 @@ impl SlideController {
 
     fn servo_sample(&mut self, trajectory_time: f64) {
         for i in 0..2 {
-            let reference = self.trajectories[i].sample(trajectory_time);
+            let reference =
+                self.trajectories[i].sample_steered(trajectory_time, self.stroke_scale[i]);
             self.references[i] = reference;
             match self.legs[i].inverse(&reference.position) {
                 Ok(q) => {
@@ -342,9 +360,27 @@ fn front_home(leg: &LegGeometry, params: &SlideParams) -> Vector3<f64> {
     )
 }
 
+/// Angle from the trunk's forward axis to the fall line, in the trunk's plane, rad
+/// (positive: the fall line is to the left), faded out below 5 degrees of slope where the
+/// fall line is ill-defined.
+fn heading_error(obs: &Observation) -> f64 {
+    let down = obs.base.orientation.inverse() * Vector3::new(0.0, 0.0, -1.0);
+    let in_plane = (down.x * down.x + down.y * down.y).sqrt();
+    let fade = (in_plane / 5f64.to_radians().sin()).min(1.0);
+    if in_plane < 1e-9 {
+        return 0.0;
+    }
+    fade * down.y.atan2(down.x)
+}
+
 impl Controller for SlideController {
     fn update(&mut self, obs: &Observation) -> JointTorques {
         let t = obs.time;
+        if self.params.steer_gain_per_rad > 0.0 {
+            let steer = (self.params.steer_gain_per_rad * heading_error(obs)).clamp(-0.8, 0.8);
+            // To turn left the right foot pushes harder.
+            self.stroke_scale = [1.0 - steer, 1.0 + steer];
+        }
         if t >= self.params.settle_time_s {
             self.measuring = true;
             let period = 1.0 / self.params.servo_rate_hz;

@@ -6,7 +6,9 @@
 //! x[k] = v L_plus s_k   (s_k >= 0)        x[k] = v L_swing s_k   (s_k < 0)
 //! y[k] = 0
 //! z[k] = -z0 + v H_swing c_k
-//! p_foot[k] = p_home[k] + (x, y, z)[k] + p_steer[k],   p_steer = 0
+//! p_foot[k] = p_home[k] + (x, y, z)[k] + p_steer[k]
+//! p_steer[k] = (g - 1) (x, 0, 0)[k]   (the stroke scaled by g per foot; g = 1, no steering,
+//!                                        unless the controller steers)
 //! p_home[k+1] = (1 - a) p_home[k] + a p_home_input
 //! ```
 //!
@@ -85,10 +87,17 @@ impl FootTrajectory {
 
     /// Sample k at time `t`: returns the reference, then advances the home smoothing.
     pub fn sample(&mut self, t: f64) -> FootReference {
+        self.sample_steered(t, 1.0)
+    }
+
+    /// Sample k at time `t` with the stroke along x scaled by `stroke_scale`: the steering
+    /// term `p_steer = (stroke_scale - 1) (x, 0, 0)[k]` (1 gives SPEC's `p_steer = 0`).
+    pub fn sample_steered(&mut self, t: f64, stroke_scale: f64) -> FootReference {
         let (offset, rate) = self.offset(t);
+        let steer = Vector3::new(stroke_scale, 1.0, 1.0);
         let reference = FootReference {
-            position: self.home + offset,
-            velocity: rate,
+            position: self.home + offset.component_mul(&steer),
+            velocity: rate.component_mul(&steer),
         };
         let a = self.params.home_smoothing;
         self.home = (1.0 - a) * self.home + a * self.home_input;

@@ -2,7 +2,7 @@
 //! at a slope:
 //!
 //! - **lie down** (walk to slide): stop on the standing feet; lower the trunk in Cartesian
-//!   space until the belly carries half the weight, the feet spreading fore and aft to a
+//!   space until the belly carries 40 % of the weight, the feet spreading fore and aft to a
 //!   crouch the knees can reach; fold into the slider's start pose (front feet sprawled,
 //!   hind legs retracted);
 //! - **stand up** (slide to walk): stop thrusting and hold the slider's pose until the trunk
@@ -40,8 +40,9 @@ pub struct TransitionParams {
     pub stop_grace_s: f64,
     /// Duration of lowering the trunk onto the belly, s (default 2).
     pub lower_s: f64,
-    /// The lowering aims this far below the belly's contact height, m (default 0.01), so
-    /// that the shell takes the load from the legs.
+    /// The lowering aims this far below the belly's contact height, m (default 0.03), so
+    /// that the shell takes the load from the legs (at 0.01 the front legs still carried
+    /// two thirds of the weight on a 25 degree slope).
     pub belly_press_m: f64,
     /// Duration of folding into the slider's pose, s (default 1).
     pub fold_s: f64,
@@ -63,7 +64,7 @@ impl Default for TransitionParams {
             stop_speed_mps: 0.05,
             stop_grace_s: 5.0,
             lower_s: 2.0,
-            belly_press_m: 0.01,
+            belly_press_m: 0.03,
             fold_s: 1.0,
             place_s: 1.5,
             push_s: 2.0,
@@ -71,6 +72,10 @@ impl Default for TransitionParams {
         }
     }
 }
+
+/// The lowering ends once the belly carries this fraction of the weight (the fold that
+/// follows lifts the legs and hands it the rest).
+const BELLY_LOADED_FRACTION: f64 = 0.4;
 
 /// A crouch the legs cannot reach at any spread up to 0.3 m.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -180,7 +185,12 @@ impl TransitionPoses {
                 0.5,
                 Until::Stopped(p.stop_speed_mps),
             ),
-            self.phase("lower", Goal::Feet(low), p.lower_s, Until::BellyLoaded(0.5)),
+            self.phase(
+                "lower",
+                Goal::Feet(low),
+                p.lower_s,
+                Until::BellyLoaded(BELLY_LOADED_FRACTION),
+            ),
             Phase {
                 kp: p.fold_kp,
                 kd: p.fold_kd,

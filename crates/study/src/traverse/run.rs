@@ -56,7 +56,7 @@ pub struct TraverseSettings {
     /// The walker (the reference preset, following the plane of its feet with a 0.3 s time
     /// constant).
     pub walk: WalkParams,
-    /// The slider.
+    /// The slider (steering to the fall line with a gain of 1 per rad).
     pub slide: SlideParams,
     /// The transitions.
     pub transition: TransitionParams,
@@ -89,7 +89,10 @@ impl TraverseSettings {
                 terrain_tracking_s: 0.3,
                 ..WalkParams::preset(WalkPreset::Reference)
             },
-            slide: SlideParams::default(),
+            slide: SlideParams {
+                steer_gain_per_rad: 1.0,
+                ..SlideParams::default()
+            },
             transition: TransitionParams::default(),
             adaptive: AdaptiveSettings::default(),
             costs: TransitionCosts::default(),
