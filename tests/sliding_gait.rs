@@ -138,3 +138,55 @@ fn a_lifted_front_foot_follows_the_generator() {
         "in-air tracking error {identified} m exceeds 2 cm"
     );
 }
+
+/// Heading error after `seconds` of the sliding gait on a 15 degree ramp (where the belly
+/// holds, tan 15 < mu_d: only the front legs move the robot) from a start yawed 25 degrees
+/// off the fall line, with the steering gain `gain`: the angle between the trunk's
+/// forward axis and the fall line, degrees.
+fn heading_after(gain: f64, seconds: f64) -> f64 {
+    use glissade::model::StartState;
+    use nalgebra::{UnitQuaternion, Vector3};
+    let model = RobotModel::aliengo().expect("model");
+    let scenario = Scenario::new(ScenarioConfig {
+        slope_deg: 15.0,
+        mu_s: 0.7,
+        ramp_length_m: 30.0,
+        ..ScenarioConfig::default()
+    })
+    .expect("valid");
+    let params = SlideParams {
+        steer_gain_per_rad: gain,
+        ..SlideParams::default()
+    };
+    let mut slide = glissade::control::slide::SlideController::new(&model, params).expect("slider");
+    let mut start = StartState::on_ramp(0.0, model.shell_depth_below_trunk(), slide.start_joints());
+    start.base_orientation =
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 25f64.to_radians());
+    let mut world = World::new(&model, &scenario, &start).expect("world");
+    for _ in 0..(seconds * 1000.0) as usize {
+        let obs = world.observe();
+        let tau = slide.update(&obs);
+        world.apply(&tau);
+        world.step();
+    }
+    let obs = world.observe();
+    let forward = world.ramp().to_ramp(&(obs.base.orientation * Vector3::x()));
+    forward.y.atan2(forward.x).to_degrees().abs()
+}
+
+#[test]
+fn the_steered_slider_turns_to_the_fall_line_faster_than_the_unsteered_one() {
+    // The fall line attracts even the unsteered slider at this speed (its dragging front
+    // feet act as a keel): 25 -> 14.6 degrees in 3 s. Steering halves the error again.
+    let steered = heading_after(1.0, 3.0);
+    let free = heading_after(0.0, 3.0);
+    println!("heading error after 3 s: steered {steered:.1} deg, unsteered {free:.1} deg");
+    assert!(
+        steered < 10.0,
+        "steered: {steered:.1} degrees off the fall line"
+    );
+    assert!(
+        steered < 0.6 * free,
+        "steered {steered:.1} vs unsteered {free:.1} degrees"
+    );
+}

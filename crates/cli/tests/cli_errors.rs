@@ -165,3 +165,41 @@ fn each_bad_input_names_its_field_exits_two_and_writes_nothing() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bad_traverse_arguments_exit_with_code_two_naming_what_to_fix() {
+    let dir = std::env::temp_dir().join(format!("glissade-traverse-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let profile = dir.join("steep.toml");
+    let text = include_str!("../../../configs/crater_wall.toml").replacen(
+        "slope_deg = 35.0",
+        "slope_deg = 50.0",
+        1,
+    );
+    std::fs::write(&profile, text).expect("write");
+    let profile = profile.to_str().expect("utf8");
+    let (code, stderr) = glissade(&["traverse", "--profile", profile]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("segment 4") && stderr.contains("slope_deg = 50") && stderr.contains("45"),
+        "{stderr}"
+    );
+    let (code, stderr) = glissade(&["traverse", "--mu-s", "3"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("mu_s"), "{stderr}");
+    let (code, stderr) = glissade(&["traverse", "--map", "/nonexistent/sweep"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("--map") && stderr.contains("conditions.csv"),
+        "{stderr}"
+    );
+    let bag = dir.join("t.mcap");
+    let (code, stderr) = glissade(&["traverse", "--log", bag.to_str().expect("utf8")]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("one --policy"), "{stderr}");
+    assert!(!bag.exists());
+    let (code, stderr) = glissade(&["traverse", "--policy", "fly"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("fly"), "{stderr}");
+    let _ = std::fs::remove_dir_all(dir);
+}
