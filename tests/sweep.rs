@@ -335,3 +335,53 @@ fn shards_merge_into_the_one_machine_sweep() {
         let _ = std::fs::remove_dir_all(dir);
     }
 }
+
+#[test]
+fn the_traverse_block_runs_every_policy_resumes_and_reports() {
+    use glissade::study::sweep::traverse_block::{
+        load_traverses, traverse_section, write_traverse_outputs,
+    };
+    let mut config = SweepConfig::quick();
+    config.traverse.enabled = true;
+    config.traverse.mu_s = vec![0.6];
+    config.traverse.repetitions = 1;
+    let out = out_dir("traverse");
+    let options = SweepOptions {
+        out: out.clone(),
+        jobs: 2,
+        resume: false,
+        stop_after: None,
+        keep_logs: false,
+        shard: None,
+    };
+    let grid = plan(&config).len();
+    let done = run_sweep(&config, &options, &Silent).expect("sweep");
+    assert_eq!(done, grid + 4, "the grid's runs and the four traverses");
+    let records = load_traverses(&config, &out).expect("records");
+    assert_eq!(records.len(), 4);
+    for r in &records {
+        assert_eq!(
+            r.status,
+            glissade::study::run_record::RunStatus::Ok,
+            "{}: {:?}",
+            r.policy.label(),
+            r.failure
+        );
+    }
+    write_traverse_outputs(&config, &out).expect("outputs");
+    let table = std::fs::read_to_string(out.join("traverse.csv")).expect("table");
+    assert_eq!(table.lines().count(), 5, "{table}");
+    assert!(out.join("traverse.png").exists() && out.join("traverse.svg").exists());
+    let section = traverse_section(&config, &out).expect("section");
+    assert!(
+        section.contains("| 0.6 | oracle |") && section.contains("adaptive"),
+        "{section}"
+    );
+    // Resuming finds every record and runs nothing again.
+    let resumed = SweepOptions {
+        resume: true,
+        ..options
+    };
+    assert_eq!(run_sweep(&config, &resumed, &Silent).expect("resume"), 0);
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -246,6 +246,11 @@ pub struct SweepArgs {
     /// Skip the granular block (SPEC section 8 replays on a gravel bed, the slow part).
     #[arg(long)]
     pub no_granular: bool,
+    /// Add the traverse block: every traverse policy on the crater wall at each of its
+    /// torso frictions, with its repetitions (the configuration's [traverse], off by
+    /// default; about 15 minutes on two cores).
+    #[arg(long)]
+    pub traverse: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,

@@ -20,6 +20,7 @@ use glissade_study::summary::write_summary;
 use glissade_study::sweep::config::SweepConfig;
 use glissade_study::sweep::merge::merge_shards;
 use glissade_study::sweep::plan::plan;
+use glissade_study::sweep::traverse_block::write_traverse_outputs;
 use glissade_study::sweep::{
     SavedRun, SweepOptions, load_config, load_runs, prepare_granular_beds, run_sweep,
 };
@@ -65,6 +66,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Analyze { dir } => {
             let (config, runs, analysis) = load_and_analyse(&dir)?;
             write_tables(&dir, &runs, &analysis)?;
+            write_traverse_outputs(&config, &dir)?;
             write_summary(&dir, &config, &analysis)?;
             println!(
                 "{} runs ({} failed) analysed into {}",
@@ -77,6 +79,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Plot { dir } => {
             let (config, _, analysis) = load_and_analyse(&dir)?;
             draw_figures(&dir, &analysis)?;
+            write_traverse_outputs(&config, &dir)?;
             write_summary(&dir, &config, &analysis)?;
             println!("figures written to {}", dir.display());
             Ok(())
@@ -184,6 +187,9 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     if args.no_granular {
         config.granular.enabled = false;
     }
+    if args.traverse {
+        config.traverse.enabled = true;
+    }
     if let Some(actuators) = args.actuators {
         config.actuators = actuators.into();
     }
@@ -239,6 +245,7 @@ fn write_outputs(dir: &Path, config: &SweepConfig) -> anyhow::Result<Analysis> {
     let (_, runs, analysis) = load_and_analyse(dir)?;
     write_tables(dir, &runs, &analysis)?;
     draw_figures(dir, &analysis)?;
+    write_traverse_outputs(config, dir)?;
     write_summary(dir, config, &analysis)?;
     Ok(analysis)
 }

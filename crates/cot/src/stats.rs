@@ -102,24 +102,49 @@ pub fn condition_stats(runs: &[RunOutcome]) -> Vec<ConditionStats> {
     out
 }
 
-fn summarise(c: &mut ConditionStats) {
-    let n = c.samples.len();
+/// Mean, sample standard deviation and 95 % confidence interval of the mean.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MeanInterval {
+    /// Mean (`None` without samples).
+    pub mean: Option<f64>,
+    /// Sample standard deviation (`None` below two samples).
+    pub std: Option<f64>,
+    /// 95 % interval of the mean, Student t (`None` below two samples).
+    pub ci95: Option<(f64, f64)>,
+}
+
+/// The mean of `samples` with its 95 % Student-t interval.
+pub fn mean_interval(samples: &[f64]) -> MeanInterval {
+    let n = samples.len();
     if n == 0 {
-        return;
+        return MeanInterval::default();
     }
-    let mean = c.samples.iter().sum::<f64>() / n as f64;
-    c.cot_mean = Some(mean);
+    let mean = samples.iter().sum::<f64>() / n as f64;
     if n < 2 {
-        return;
+        return MeanInterval {
+            mean: Some(mean),
+            ..MeanInterval::default()
+        };
     }
-    let var = c.samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    let var = samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
     let std = var.sqrt();
-    c.cot_std = Some(std);
-    if let Ok(t) = StudentsT::new(0.0, 1.0, (n - 1) as f64) {
+    let ci95 = StudentsT::new(0.0, 1.0, (n - 1) as f64).ok().map(|t| {
         let half = t.inverse_cdf(0.975) * std / (n as f64).sqrt();
-        c.cot_ci95_low = Some(mean - half);
-        c.cot_ci95_high = Some(mean + half);
+        (mean - half, mean + half)
+    });
+    MeanInterval {
+        mean: Some(mean),
+        std: Some(std),
+        ci95,
     }
+}
+
+fn summarise(c: &mut ConditionStats) {
+    let m = mean_interval(&c.samples);
+    c.cot_mean = m.mean;
+    c.cot_std = m.std;
+    c.cot_ci95_low = m.ci95.map(|i| i.0);
+    c.cot_ci95_high = m.ci95.map(|i| i.1);
 }
 
 /// The statistics as a DataFrame (one row per condition).

@@ -13,6 +13,7 @@ use crate::error::StudyError;
 use crate::figures::{FIGURES, GRANULAR_FIGURE};
 use crate::sweep::RESUME_LOG;
 use crate::sweep::config::SweepConfig;
+use crate::sweep::traverse_block::traverse_section;
 
 fn cell(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".to_string(), |x| format!("{x:.digits$}"))
@@ -246,6 +247,7 @@ pub fn write_summary(
     transition_angles(&mut s, analysis)?;
     figures(&mut s)?;
     granular_comparison(&mut s, analysis)?;
+    s += &traverse_section(config, out)?;
     conditions(&mut s, analysis)?;
     writeln!(s, "## Configuration\n\n```toml\n{}```", config.to_toml()?)?;
     write_atomically(&out.join("summary.md"), s.as_bytes())

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::config_checks::invalid;
 use crate::granular_run::GranularOptions;
+use crate::sweep::traverse_block::TraverseBlock;
 
 const DEFAULT: &str = include_str!("../../../../configs/sweep.toml");
 
@@ -113,6 +114,9 @@ pub struct SweepConfig {
     /// Optional side-by-side comparison of walker presets and actuators (absent: disabled).
     #[serde(default)]
     pub presets: PresetComparison,
+    /// The traverse of the crater wall by every policy (absent: disabled).
+    #[serde(default)]
+    pub traverse: TraverseBlock,
 }
 
 /// Walking with other walker presets and actuators, beside the main grid: every walker in
@@ -273,6 +277,9 @@ impl SweepConfig {
         self.comparison.validate(&self.walk, &self.slide)?;
         if self.granular.enabled {
             self.granular.validate(self.gravity_mps2)?;
+        }
+        if self.traverse.enabled {
+            self.traverse.validate()?;
         }
         if self.presets.enabled
             && (self.presets.walkers.is_empty() || self.presets.actuators.is_empty())

@@ -2,6 +2,7 @@
 //! each error naming its dotted key.
 
 use super::config::{Comparison, ConfigError, GranularBlock, SlideGrid, WalkGrid};
+use super::traverse_block::TraverseBlock;
 
 pub(super) fn invalid(
     key: &'static str,
@@ -134,6 +135,26 @@ impl GranularBlock {
             if let Err(e) = self.bed.bed_spec(slope, gravity_mps2).validate() {
                 return Err(ConfigError::Parse(format!("[granular.bed]: {e}")));
             }
+        }
+        Ok(())
+    }
+}
+
+impl TraverseBlock {
+    pub(super) fn validate(&self) -> Result<(), ConfigError> {
+        if !coefficients_ok(&self.mu_s) {
+            return invalid(
+                "traverse.mu_s",
+                list(&self.mu_s),
+                "a non-empty list of coefficients in (0, 2]",
+            );
+        }
+        if self.repetitions == 0 || self.repetitions > 100 {
+            return invalid(
+                "traverse.repetitions",
+                self.repetitions.to_string(),
+                "1 to 100",
+            );
         }
         Ok(())
     }

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use super::config::SweepConfig;
 use super::plan::plan;
 use super::shard::{SHARD_MARKER, ShardMarker};
+use super::traverse_block::{plan_traverses, traverse_dir};
 use super::{SavedRun, load_config, record_path, runs_dir};
 use crate::atomic_file::write_atomically;
 use crate::error::StudyError;
@@ -186,6 +187,7 @@ pub fn merge_shards(
         write_atomically(&record_path(&out_runs, &run.id), bytes)?;
         report.runs += 1;
     }
+    copy_traverses(&config, &shards, out)?;
     let config_text = config.to_toml()?;
     write_atomically(&out.join("config.toml"), config_text.as_bytes())?;
     write_atomically(
@@ -193,6 +195,31 @@ pub fn merge_shards(
         merge_log(&shards, &report).as_bytes(),
     )?;
     Ok((config, report))
+}
+
+/// Copies the traverse block's records (shard 1 runs the block) byte for byte.
+fn copy_traverses(
+    config: &SweepConfig,
+    shards: &[ShardFolder],
+    out: &Path,
+) -> Result<(), StudyError> {
+    for t in plan_traverses(config) {
+        let name = format!("{}.json", t.id);
+        for shard in shards {
+            let path = traverse_dir(&shard.dir).join(&name);
+            match std::fs::read(&path) {
+                Ok(bytes) => {
+                    let dir = traverse_dir(out);
+                    std::fs::create_dir_all(&dir).map_err(StudyError::io(&dir))?;
+                    write_atomically(&dir.join(&name), &bytes)?;
+                    break;
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(StudyError::Io { path, source: e }),
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The merge's account, kept in the merged folder.

@@ -4,7 +4,8 @@
 //! - [`config`]: the configuration (TOML, the embedded default protocol);
 //! - [`plan`]: every run of a configuration, with its stable identifier;
 //! - [`shard`] and [`merge`]: one deterministic part of the plan per task of a cluster job
-//!   array, and the parts combined into one sweep folder.
+//!   array, and the parts combined into one sweep folder;
+//! - [`traverse_block`]: every traverse policy on the crater wall, beside the grid.
 
 pub mod config;
 mod config_checks;
@@ -12,6 +13,7 @@ pub mod folder_lock;
 pub mod merge;
 pub mod plan;
 pub mod shard;
+pub mod traverse_block;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -237,9 +239,17 @@ pub fn run_sweep(
                 .unwrap_or_else(|| Err(StudyError::SweepFolder("a sweep worker stopped".into())))
         })
         .collect();
-    progress.finish();
     results.into_iter().collect::<Result<Vec<()>, _>>()?;
-    Ok(pending.len())
+    // The traverse block, after the grid: in the whole sweep, or in shard 1 of a cluster's.
+    let traverses = if options.shard.is_none_or(|s| s.index == 1) && options.stop_after.is_none() {
+        traverse_block::run_traverse_block(config, &options.out, options.jobs, &|done, total| {
+            progress.stage(&format!("traverse block: {done} of {total} traverses"))
+        })?
+    } else {
+        0
+    };
+    progress.finish();
+    Ok(pending.len() + traverses)
 }
 
 /// The saved records of `config`'s plan that cannot be read back (truncated by a crash, or
