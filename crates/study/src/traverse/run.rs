@@ -158,7 +158,10 @@ impl Trace {
 enum Decider {
     Fixed(LocomotionMode),
     Adaptive(AdaptivePolicy, Estimator),
-    Oracle(OraclePlan),
+    /// The plan and the furthest segment reached: the plan only moves forward, so that a
+    /// manoeuvre which shifts the trunk back across a segment's start (standing up moves it
+    /// a few centimetres uphill) does not undo the change it has just made.
+    Oracle(OraclePlan, usize),
 }
 
 /// Runs `policy` over `course` with `settings`, deciding from `map`; logs every step to
@@ -184,14 +187,17 @@ pub fn run_traverse(
             AdaptivePolicy::new(settings.adaptive, settings.costs, weight, walk_speed),
             Estimator::new(settings.gravity_mps2, settings.prior_mu_s),
         ),
-        PolicyKind::Oracle => Decider::Oracle(OraclePlan::plan(
-            course,
-            map,
-            &settings.costs,
-            settings.mu_s,
-            weight,
-            walk_speed,
-        )),
+        PolicyKind::Oracle => Decider::Oracle(
+            OraclePlan::plan(
+                course,
+                map,
+                &settings.costs,
+                settings.mu_s,
+                weight,
+                walk_speed,
+            ),
+            0,
+        ),
     };
     let start_mode = match &decider {
         Decider::Fixed(mode) => *mode,
@@ -203,7 +209,7 @@ pub fn run_traverse(
                 LocomotionMode::Slide
             }
         }
-        Decider::Oracle(plan) => plan.modes[course.segment_at(settings.start_m)],
+        Decider::Oracle(plan, _) => plan.modes[course.segment_at(settings.start_m)],
     };
     let mut switch = ModeSwitch::new(
         model,
@@ -285,7 +291,10 @@ pub fn run_traverse(
             };
             let wanted = match &mut decider {
                 Decider::Fixed(mode) => Some(*mode),
-                Decider::Oracle(plan) => Some(plan.modes[course.segment_at(here.arclength)]),
+                Decider::Oracle(plan, furthest) => {
+                    *furthest = (*furthest).max(course.segment_at(here.arclength));
+                    Some(plan.modes[*furthest])
+                }
                 Decider::Adaptive(policy, estimator) => {
                     let slope = switch.slope_estimate(&obs);
                     let estimates = estimator.update(&obs, slope, activity == Activity::Slide);
