@@ -157,7 +157,7 @@ impl Trace {
 /// How the policy picks the mode.
 enum Decider {
     Fixed(LocomotionMode),
-    Adaptive(AdaptivePolicy, Estimator),
+    Adaptive(AdaptivePolicy, Box<Estimator>),
     /// The plan and the furthest segment reached: the plan only moves forward, so that a
     /// manoeuvre which shifts the trunk back across a segment's start (standing up moves it
     /// a few centimetres uphill) does not undo the change it has just made.
@@ -185,7 +185,12 @@ pub fn run_traverse(
         PolicyKind::Slide => Decider::Fixed(LocomotionMode::Slide),
         PolicyKind::Adaptive => Decider::Adaptive(
             AdaptivePolicy::new(settings.adaptive, settings.costs, weight, walk_speed),
-            Estimator::new(settings.gravity_mps2, settings.prior_mu_s),
+            Box::new(Estimator::new(
+                model,
+                settings.gravity_mps2,
+                settings.prior_mu_s,
+                2.0 / settings.slide.step_frequency_hz,
+            )),
         ),
         PolicyKind::Oracle => Decider::Oracle(
             OraclePlan::plan(
@@ -282,30 +287,35 @@ pub fn run_traverse(
                 )),
             );
         }
+        let activity = switch.activity();
+        let estimates = match &mut decider {
+            Decider::Adaptive(_, estimator) => {
+                let slope = switch.slope_estimate(&obs);
+                let estimates = estimator.update(&obs, slope, activity);
+                estimator_mu = estimator.measured_mu_s();
+                Some(estimates)
+            }
+            _ => None,
+        };
         if step.is_multiple_of(steps_per_decision) {
-            let activity = switch.activity();
             let current = match activity {
                 Activity::Walk => Some(LocomotionMode::Walk),
                 Activity::Slide => Some(LocomotionMode::Slide),
                 Activity::LieDown | Activity::StandUp => None,
             };
-            let wanted = match &mut decider {
-                Decider::Fixed(mode) => Some(*mode),
-                Decider::Oracle(plan, furthest) => {
+            let in_mode = obs.time - switch.timeline().last().map_or(0.0, |s| s.start_s);
+            let wanted = match (&mut decider, current, estimates) {
+                (Decider::Fixed(mode), Some(_), _) => Some(*mode),
+                (Decider::Oracle(plan, furthest), Some(_), _) => {
                     *furthest = (*furthest).max(course.segment_at(here.arclength));
                     Some(plan.modes[*furthest])
                 }
-                Decider::Adaptive(policy, estimator) => {
-                    let slope = switch.slope_estimate(&obs);
-                    let estimates = estimator.update(&obs, slope, activity == Activity::Slide);
-                    estimator_mu = estimator.measured_mu_s();
-                    let in_mode = obs.time - switch.timeline().last().map_or(0.0, |s| s.start_s);
-                    current.map(|mode| {
-                        policy.decide(map, (mode, in_mode), &estimates, here.arclength - start_m)
-                    })
+                (Decider::Adaptive(policy, _), Some(mode), Some(estimates)) => {
+                    Some(policy.decide(map, (mode, in_mode), &estimates, here.arclength - start_m))
                 }
+                _ => None,
             };
-            if let (Some(mode), Some(_)) = (wanted, current) {
+            if let Some(mode) = wanted {
                 switch.request(mode);
             }
         }
