@@ -200,8 +200,3 @@ fn a_stand_up_on_a_slope_the_belly_cannot_hold_is_labelled_and_recovered_by_the_
     );
     assert!(trace.max_tilt_deg < 30.0, "tilted {}", trace.max_tilt_deg);
 }
-
-#[test]
-fn scratch_25() {
-    check(25.0, 0.6);
-}

@@ -248,7 +248,7 @@ pub struct SweepArgs {
     pub no_granular: bool,
     /// Add the traverse block: every traverse policy on the crater wall at each of its
     /// torso frictions, with its repetitions (the configuration's [traverse], off by
-    /// default; about 15 minutes on two cores).
+    /// default; about 7.5 minutes on two cores).
     #[arg(long)]
     pub traverse: bool,
     /// Worker threads (default: all cores).

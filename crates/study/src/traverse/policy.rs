@@ -69,11 +69,12 @@ impl FromStr for PolicyKind {
 /// What a change of mode costs, as the policies reckon it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TransitionCosts {
-    /// Lying down, J (default 15: the lie-downs measured on 0 to 30 degree ramps took 13 to
-    /// 16 J).
+    /// Lying down, J (default 15: the lie-downs measured on 0 to 30 degree ramps took 14 to
+    /// 15 J, on the crater wall 15 to 18 J).
     pub lie_down_j: f64,
     /// Standing up, J, with the walker's own restart (its stand, balance and speed ramp)
-    /// (default 35: the stand-ups took 16 to 18 J, the restart about 2.5 s at 8 W).
+    /// (default 35: the stand-ups took 17 to 18 J on the ramps, 17 to 20 J on the crater
+    /// wall; the restart about 2.5 s at 8 W).
     pub stand_up_j: f64,
 }
 
