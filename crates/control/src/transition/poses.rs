@@ -2,15 +2,15 @@
 //! at a slope:
 //!
 //! - **lie down** (walk to slide): stop on the standing feet; lower the trunk in Cartesian
-//!   space until the belly carries 40 % of the weight, the feet spreading fore and aft to a
-//!   crouch the knees can reach; fold into the slider's start pose (front feet sprawled,
+//!   space until the belly carries 40 % of the weight, the feet under the hips and spread
+//!   outward to a crouch the knees can reach; fold into the slider's start pose (front feet sprawled,
 //!   hind legs retracted);
 //! - **stand up** (slide to walk): stop thrusting and hold the slider's pose until the trunk
 //!   stops; place the feet in the crouch, trunk still on the belly; push up in Cartesian
 //!   space to the walker's standing feet at the slope; balance until still.
 //!
 //! The slope is the caller's estimate (the walker's feet plane, or the trunk attitude on
-//! the belly); the standing feet are exactly the walker's, so that the walker built at the
+//! the belly, which reads a few degrees low while the front feet press); the standing feet are exactly the walker's, so that the walker built at the
 //! same slope takes over without a jerk.
 
 use glissade_model::{Leg, LegGeometry, NUM_JOINTS, RobotModel};
@@ -129,6 +129,7 @@ impl TransitionPoses {
     /// `knee_margin_rad` inside its limits. Outward, as the slider's sprawl: a leg abducted
     /// lifts its knee clear of the ground, where a foot moved fore or aft lays the calf on it.
     fn crouch_feet(&self, height: f64) -> Result<[Vector3<f64>; 4], CrouchUnreachable> {
+        let mut stuck = Leg::LF;
         for step in 0..=30 {
             let spread = 0.01 * step as f64;
             let feet: [Vector3<f64>; 4] = std::array::from_fn(|i| {
@@ -136,19 +137,21 @@ impl TransitionPoses {
                 let hip = &self.legs[i].hip_origin;
                 Vector3::new(hip.x, self.stand[i].y + outward, self.foot_radius - height)
             });
-            let reachable = feet.iter().zip(&self.legs).all(|(foot, leg)| {
-                leg.inverse(foot).is_ok_and(|q| {
-                    q[2] >= leg.lower[2] + self.params.knee_margin_rad
-                        && q[2] <= leg.upper[2] - self.params.knee_margin_rad
+            let unreachable = Leg::ALL.into_iter().find(|leg| {
+                let (foot, geometry) = (&feet[leg.index()], &self.legs[leg.index()]);
+                !geometry.inverse(foot).is_ok_and(|q| {
+                    q[2] >= geometry.lower[2] + self.params.knee_margin_rad
+                        && q[2] <= geometry.upper[2] - self.params.knee_margin_rad
                 })
             });
-            if reachable {
-                return Ok(feet);
+            match unreachable {
+                None => return Ok(feet),
+                Some(leg) => stuck = leg,
             }
         }
         Err(CrouchUnreachable {
             height,
-            leg: Leg::ALL[0].name(),
+            leg: stuck.name(),
         })
     }
 
