@@ -65,6 +65,21 @@ pub struct SoilError {
     pub allowed: &'static str,
 }
 
+/// The first of `checks` (field, value, in range, what is allowed) that fails.
+fn first_invalid(checks: &[(&'static str, f64, bool, &'static str)]) -> Result<(), SoilError> {
+    match checks
+        .iter()
+        .find(|(_, value, ok, _)| !(value.is_finite() && *ok))
+    {
+        Some(&(field, value, _, allowed)) => Err(SoilError {
+            field,
+            value,
+            allowed,
+        }),
+        None => Ok(()),
+    }
+}
+
 impl SoilPreset {
     /// The preset's parameters (elastic stiffness 2e8 Pa/m and damping 3e4 Pa s/m, Chrono's
     /// for the lunar set, for all three).
@@ -135,16 +150,7 @@ impl SoilParams {
                 "0 to 1e8 Pa s/m",
             ),
         ];
-        for (field, value, ok, allowed) in checks {
-            if !(value.is_finite() && ok) {
-                return Err(SoilError {
-                    field,
-                    value,
-                    allowed,
-                });
-            }
-        }
-        Ok(())
+        first_invalid(&checks)
     }
 
     /// The soil's own shear law as an interface (soil on soil).
@@ -188,16 +194,7 @@ impl Interface {
                 "0 < K <= 1 m",
             ),
         ];
-        for (field, value, ok, allowed) in checks {
-            if !(value.is_finite() && ok) {
-                return Err(SoilError {
-                    field,
-                    value,
-                    allowed,
-                });
-            }
-        }
-        Ok(())
+        first_invalid(&checks)
     }
 }
 
