@@ -17,7 +17,7 @@ const DT: f64 = 5e-4;
 const LEG_DAMPING: f64 = 200.0;
 
 fn lunar() -> SoilParams {
-    SoilPreset::Lunar.params()
+    SoilParams::preset(SoilPreset::Lunar)
 }
 
 fn terrain(cell: f64, half_size: f64) -> Terrain {

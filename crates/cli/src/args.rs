@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use glissade_study::control::walk::WalkPreset;
 use glissade_study::granular_run::GranularOptions;
 use glissade_study::model::scenario::LUNAR_GRAVITY;
-use glissade_study::model::{ActuatorPreset, Mode};
+use glissade_study::model::{ActuatorPreset, Mode, SoilPreset, TerrainKind};
 use glissade_study::sweep::shard::Shard;
 
 /// The joint actuator presets.
@@ -45,6 +45,45 @@ impl From<WalkerArg> for WalkPreset {
         match w {
             WalkerArg::Reference => WalkPreset::Reference,
             WalkerArg::Efficient => WalkPreset::Efficient,
+        }
+    }
+}
+
+/// The grounds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TerrainArg {
+    /// The rigid ramp.
+    Rigid,
+    /// Deformable regolith over the ramp (the Soil Contact Model).
+    Regolith,
+}
+
+impl From<TerrainArg> for TerrainKind {
+    fn from(t: TerrainArg) -> Self {
+        match t {
+            TerrainArg::Rigid => TerrainKind::Rigid,
+            TerrainArg::Regolith => TerrainKind::Regolith,
+        }
+    }
+}
+
+/// The regolith soils.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SoilArg {
+    /// Apollo-derived lunar soil.
+    Lunar,
+    /// Toyoura sand.
+    Toyoura,
+    /// Dry sand (LLL).
+    DrySand,
+}
+
+impl From<SoilArg> for SoilPreset {
+    fn from(s: SoilArg) -> Self {
+        match s {
+            SoilArg::Lunar => SoilPreset::Lunar,
+            SoilArg::Toyoura => SoilPreset::Toyoura,
+            SoilArg::DrySand => SoilPreset::DrySand,
         }
     }
 }
@@ -357,6 +396,12 @@ pub struct RunArgs {
     /// Walker preset (walking runs).
     #[arg(long, value_enum, default_value_t = WalkerArg::Reference)]
     pub walker: WalkerArg,
+    /// The ground: the rigid ramp, or deformable regolith over it.
+    #[arg(long, value_enum, default_value_t = TerrainArg::Rigid)]
+    pub terrain: TerrainArg,
+    /// The regolith's soil (with --terrain regolith).
+    #[arg(long, value_enum, default_value_t = SoilArg::Lunar)]
+    pub soil: SoilArg,
     /// Write the measured window's signal table here (.csv or .parquet).
     #[arg(long)]
     pub signals: Option<std::path::PathBuf>,

@@ -348,6 +348,8 @@ fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
         substeps: args
             .substeps
             .unwrap_or_else(|| Mode::from(args.mode).default_substeps()),
+        terrain: args.terrain.into(),
+        soil: args.soil.into(),
         ..ScenarioConfig::default()
     })?;
     let model = builtin_model()?;

@@ -18,6 +18,7 @@ mod actuator_reading;
 pub mod actuators;
 pub mod composite;
 pub mod course;
+pub mod ground;
 pub mod kinematics;
 pub mod leg;
 pub mod leg_dynamics;
@@ -32,6 +33,7 @@ mod urdf_reading;
 
 pub use actuators::{ActuatorPreset, JointDynamics, STICKING_SPEED};
 pub use course::{Course, CourseError, Profile, Segment, SurfacePoint};
+pub use ground::{SoilPreset, TerrainKind};
 pub use kinematics::{LegGeometry, Unreachable};
 pub use leg::{Leg, LegJoint, NUM_JOINTS, joint_name};
 pub use mode::{Mode, RunSetup, WalkPreset};

@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::actuators::ActuatorPreset;
+use crate::ground::{SoilPreset, TerrainKind};
 
 /// Lunar surface gravity, m/s^2.
 pub const LUNAR_GRAVITY: f64 = 1.625;
@@ -42,6 +43,10 @@ pub struct ScenarioConfig {
     /// Joint actuators (default `identified`: the robot description's armature, damping and
     /// Coulomb friction; `ideal`: all zero).
     pub actuators: ActuatorPreset,
+    /// The ground (default `rigid`; `regolith`: deformable soil over the ramp).
+    pub terrain: TerrainKind,
+    /// The regolith's soil (default `lunar`; used with `terrain = "regolith"`).
+    pub soil: SoilPreset,
 }
 
 impl Default for ScenarioConfig {
@@ -58,6 +63,8 @@ impl Default for ScenarioConfig {
             substeps: 2,
             seed: 0,
             actuators: ActuatorPreset::Identified,
+            terrain: TerrainKind::Rigid,
+            soil: SoilPreset::Lunar,
         }
     }
 }
@@ -204,6 +211,16 @@ impl Scenario {
     /// The joint actuator preset.
     pub fn actuators(&self) -> ActuatorPreset {
         self.config.actuators
+    }
+
+    /// The ground.
+    pub fn terrain(&self) -> TerrainKind {
+        self.config.terrain
+    }
+
+    /// The regolith's soil.
+    pub fn soil(&self) -> SoilPreset {
+        self.config.soil
     }
 
     /// The run's seed.

@@ -10,7 +10,7 @@
 //!   elastic-plastic path, tangential stress from a Janosi loading curve with elastic
 //!   unloading, so that a node at rest holds a static load and never returns more work than
 //!   it took;
-//! - [`shape`]: the bodies that press on the ground (spheres, boxes);
+//! - [`shape`]: the bodies that press on the ground (spheres, boxes, convex hulls);
 //! - [`terrain`]: the height map of nodes, the contact patch of a body (its width b = 2A/L
 //!   for the Bekker term) and the force and torque on the body.
 //!
@@ -23,6 +23,6 @@ pub mod soil;
 pub mod terrain;
 
 pub use node::{NodeState, NodeStress};
-pub use shape::{BodyPose, ContactShape, Cuboid, Sphere};
+pub use shape::{BodyPose, ContactShape, ConvexHull, Cuboid, Sphere};
 pub use soil::{Interface, SoilError, SoilParams, SoilPreset};
 pub use terrain::{BodyForce, Terrain, TerrainGrid};

@@ -116,7 +116,7 @@ mod tests {
 
     #[test]
     fn loading_unloading_and_reloading_follow_the_elastic_plastic_path() {
-        let soil = SoilPreset::Lunar.params();
+        let soil = SoilParams::preset(SoilPreset::Lunar);
         let b = 0.08;
         let mut node = NodeState::default();
         // Loading: on the Bekker-Wong envelope.
@@ -152,7 +152,7 @@ mod tests {
 
     #[test]
     fn monotonic_slip_follows_janosi_and_a_static_load_creeps_then_holds() {
-        let soil = SoilPreset::Lunar.params();
+        let soil = SoilParams::preset(SoilPreset::Lunar);
         let interface = soil.soil_interface();
         let sigma = 1000.0;
         let strength = interface.cohesion + sigma * interface.friction;
@@ -178,7 +178,7 @@ mod tests {
     fn no_node_returns_more_work_than_it_took() {
         // A seeded walk of sinkage, patch width and slip, with the work done on the node
         // by the body counted by the trapezoidal rule at every step.
-        let soil = SoilPreset::Lunar.params();
+        let soil = SoilParams::preset(SoilPreset::Lunar);
         let interface = soil.soil_interface();
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut uniform = || {

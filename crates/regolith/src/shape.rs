@@ -41,6 +41,16 @@ pub trait ContactShape {
 
     /// The rectangle of the terrain plane that the body covers (min, max corners), m.
     fn footprint(&self, pose: &BodyPose) -> (Vector2<f64>, Vector2<f64>);
+
+    /// Height of the body's lowest point, m (a body above the undisturbed surface touches
+    /// no node: footprints only lower the ground).
+    fn lowest(&self, pose: &BodyPose) -> f64;
+
+    /// [`ContactShape::bottom`] for many points at one pose (a shape may place itself once
+    /// for all of them).
+    fn bottoms(&self, pose: &BodyPose, points: &[Vector2<f64>]) -> Vec<Option<f64>> {
+        points.iter().map(|p| self.bottom(pose, p.x, p.y)).collect()
+    }
 }
 
 /// A sphere (a foot).
@@ -61,6 +71,10 @@ impl ContactShape for Sphere {
         let c = pose.position.xy();
         let r = Vector2::repeat(self.radius);
         (c - r, c + r)
+    }
+
+    fn lowest(&self, pose: &BodyPose) -> f64 {
+        pose.position.z - self.radius
     }
 }
 
@@ -106,6 +120,136 @@ impl ContactShape for Cuboid {
         let c = pose.position.xy();
         (c - reach, c + reach)
     }
+
+    fn lowest(&self, pose: &BodyPose) -> f64 {
+        let r = pose.rotation.to_rotation_matrix();
+        let reach: f64 = (0..3)
+            .map(|k| (r[(2, k)] * self.half_extents[k]).abs())
+            .sum();
+        pose.position.z - reach
+    }
+}
+
+/// A convex polyhedron (the belly shell): its faces as outward planes `n . p <= d`, body
+/// frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConvexHull {
+    planes: Vec<(Vector3<f64>, f64)>,
+    vertices: Vec<Vector3<f64>>,
+}
+
+impl ConvexHull {
+    /// The convex hull of `points` (body frame); `None` when they span no volume.
+    pub fn from_points(points: &[Vector3<f64>]) -> Option<Self> {
+        let cloud: Vec<parry3d::math::Vector> = points
+            .iter()
+            .map(|p| parry3d::math::Vector::new(p.x as f32, p.y as f32, p.z as f32))
+            .collect();
+        let (hull, triangles) = parry3d::transformation::try_convex_hull(&cloud).ok()?;
+        let vertices: Vec<Vector3<f64>> = hull
+            .iter()
+            .map(|v| Vector3::new(v.x as f64, v.y as f64, v.z as f64))
+            .collect();
+        if vertices.len() < 4 {
+            return None;
+        }
+        let centroid = vertices.iter().sum::<Vector3<f64>>() / vertices.len() as f64;
+        let planes: Vec<(Vector3<f64>, f64)> = triangles
+            .iter()
+            .filter_map(|t| {
+                let [a, b, c] = t.map(|k| vertices[k as usize]);
+                let n = (b - a).cross(&(c - a)).try_normalize(1e-14)?;
+                // Outward: the centroid lies inside.
+                let n = if n.dot(&(centroid - a)) > 0.0 { -n } else { n };
+                Some((n, n.dot(&a)))
+            })
+            .collect();
+        (planes.len() >= 4).then_some(Self { planes, vertices })
+    }
+
+    /// The hull's vertices, body frame.
+    pub fn vertices(&self) -> &[Vector3<f64>] {
+        &self.vertices
+    }
+}
+
+impl ConvexHull {
+    /// The faces in the terrain frame at `pose`, split by the way they face: for a vertical
+    /// line through (x, y), a face `a x + b y + c z <= d` bounds z from below when c < 0 and
+    /// from above when c > 0, and a vertical face (c = 0) excludes the line or not.
+    fn placed(&self, pose: &BodyPose) -> PlacedHull {
+        let mut placed = PlacedHull::default();
+        for (n, offset) in &self.planes {
+            let n_t = pose.rotation * n;
+            let d_t = offset + n_t.dot(&pose.position);
+            if n_t.z < -1e-12 {
+                placed
+                    .below
+                    .push((n_t.x / n_t.z, n_t.y / n_t.z, d_t / n_t.z));
+            } else if n_t.z > 1e-12 {
+                placed
+                    .above
+                    .push((n_t.x / n_t.z, n_t.y / n_t.z, d_t / n_t.z));
+            } else {
+                placed.sides.push((n_t.x, n_t.y, d_t));
+            }
+        }
+        placed
+    }
+}
+
+/// A hull's faces placed in the terrain frame, as bounds on z along vertical lines:
+/// z >= (d - a x - b y) / c for the faces below (c < 0), z <= the same for those above.
+#[derive(Clone, Debug, Default)]
+struct PlacedHull {
+    below: Vec<(f64, f64, f64)>,
+    above: Vec<(f64, f64, f64)>,
+    sides: Vec<(f64, f64, f64)>,
+}
+
+impl PlacedHull {
+    fn bottom(&self, x: f64, y: f64) -> Option<f64> {
+        if self.sides.iter().any(|&(a, b, d)| a * x + b * y > d) {
+            return None;
+        }
+        let bound = |&(a, b, d): &(f64, f64, f64)| d - a * x - b * y;
+        let lo = self
+            .below
+            .iter()
+            .map(bound)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let hi = self.above.iter().map(bound).fold(f64::INFINITY, f64::min);
+        (lo <= hi).then_some(lo)
+    }
+}
+
+impl ContactShape for ConvexHull {
+    fn bottom(&self, pose: &BodyPose, x: f64, y: f64) -> Option<f64> {
+        self.placed(pose).bottom(x, y)
+    }
+
+    fn bottoms(&self, pose: &BodyPose, points: &[Vector2<f64>]) -> Vec<Option<f64>> {
+        let placed = self.placed(pose);
+        points.iter().map(|p| placed.bottom(p.x, p.y)).collect()
+    }
+
+    fn footprint(&self, pose: &BodyPose) -> (Vector2<f64>, Vector2<f64>) {
+        let mut min = Vector2::repeat(f64::INFINITY);
+        let mut max = Vector2::repeat(f64::NEG_INFINITY);
+        for v in &self.vertices {
+            let p = (pose.position + pose.rotation * v).xy();
+            min = min.inf(&p);
+            max = max.sup(&p);
+        }
+        (min, max)
+    }
+
+    fn lowest(&self, pose: &BodyPose) -> f64 {
+        self.vertices
+            .iter()
+            .map(|v| (pose.position + pose.rotation * v).z)
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 #[cfg(test)]
@@ -133,5 +277,21 @@ mod tests {
         let x = 0.1;
         let expected = 0.1 - 0.02 / pitch.cos() - x * pitch.tan();
         assert!((plate.bottom(&tilted, x, 0.0).unwrap() - expected).abs() < 1e-12);
+        // The hull of the plate's corners is the plate.
+        let corners: Vec<Vector3<f64>> = (0..8)
+            .map(|k| {
+                Vector3::new(
+                    if k & 1 == 0 { -0.2 } else { 0.2 },
+                    if k & 2 == 0 { -0.05 } else { 0.05 },
+                    if k & 4 == 0 { -0.02 } else { 0.02 },
+                )
+            })
+            .collect();
+        let hull = ConvexHull::from_points(&corners).expect("a box");
+        for (px, py) in [(0.1, 0.0), (-0.19, 0.04), (0.0, -0.049)] {
+            let (a, b) = (hull.bottom(&tilted, px, py), plate.bottom(&tilted, px, py));
+            assert!((a.unwrap() - b.unwrap()).abs() < 1e-6, "{a:?} vs {b:?}");
+        }
+        assert!(hull.bottom(&level, 0.3, 0.0).is_none());
     }
 }

@@ -1,6 +1,7 @@
 //! Soil parameters of the Soil Contact Model and of the soil-body interface, with their
 //! ranges and named presets (figures: `shared/notes/regolith.md`).
 
+pub use glissade_model::SoilPreset;
 use serde::{Deserialize, Serialize};
 
 /// The soil: Bekker-Wong pressure-sinkage, Mohr-Coulomb shear strength, Janosi shear
@@ -40,19 +41,6 @@ pub struct Interface {
     pub shear_modulus: f64,
 }
 
-/// The named soil presets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SoilPreset {
-    /// Apollo-derived lunar soil (Wong; Lunar Sourcebook), as in Chrono's Viper demo; already
-    /// at lunar conditions.
-    Lunar,
-    /// Toyoura sand (Ishigami 2007).
-    Toyoura,
-    /// Dry sand, LLL (Wong).
-    DrySand,
-}
-
 /// A soil parameter out of its range.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("soil parameter `{field}` = {value} is invalid; allowed: {allowed}")]
@@ -80,11 +68,11 @@ fn first_invalid(checks: &[(&'static str, f64, bool, &'static str)]) -> Result<(
     }
 }
 
-impl SoilPreset {
-    /// The preset's parameters (elastic stiffness 2e8 Pa/m and damping 3e4 Pa s/m, Chrono's
-    /// for the lunar set, for all three).
-    pub fn params(self) -> SoilParams {
-        let (k_c, k_phi, n, cohesion, friction_angle_deg, shear_modulus) = match self {
+impl SoilParams {
+    /// The parameters of `preset` (elastic stiffness 2e8 Pa/m and damping 3e4 Pa s/m,
+    /// Chrono's for the lunar set, for all three).
+    pub fn preset(preset: SoilPreset) -> Self {
+        let (k_c, k_phi, n, cohesion, friction_angle_deg, shear_modulus) = match preset {
             SoilPreset::Lunar => (1.4e3, 8.2e5, 1.0, 170.0, 35.0, 0.0178),
             SoilPreset::Toyoura => (1.37e3, 8.14e5, 1.0, 800.0, 37.2, 0.036),
             SoilPreset::DrySand => (0.99e3, 1.528e6, 1.1, 1040.0, 28.0, 0.02),
@@ -205,9 +193,9 @@ mod tests {
     #[test]
     fn presets_are_valid_and_bad_fields_are_named() {
         for preset in [SoilPreset::Lunar, SoilPreset::Toyoura, SoilPreset::DrySand] {
-            preset.params().validate().expect("valid preset");
+            SoilParams::preset(preset).validate().expect("valid preset");
         }
-        let mut bad = SoilPreset::Lunar.params();
+        let mut bad = SoilParams::preset(SoilPreset::Lunar);
         bad.friction_angle_deg = 75.0;
         assert_eq!(bad.validate().unwrap_err().field, "friction_angle_deg");
         let interface = Interface {

@@ -123,24 +123,39 @@ impl Terrain {
         dt: f64,
     ) -> BodyForce {
         let (xs, ys) = self.grid.covering(shape.footprint(pose));
+        if shape.lowest(pose) > 0.0 {
+            // Above the undisturbed surface, the body touches no node: what it held goes.
+            for j in ys {
+                for i in xs.clone() {
+                    self.nodes[j * self.grid.nx + i].release();
+                }
+            }
+            return BodyForce::default();
+        }
         let nx_local = xs.len();
         // The patch: nodes the body presses below their permanent depression.
-        let mut pressed: Vec<Option<(f64, Vector3<f64>)>> = Vec::with_capacity(xs.len() * ys.len());
-        for j in ys.clone() {
-            for i in xs.clone() {
-                let c = self.grid.node_position(i, j);
-                let hit = shape.bottom(pose, c.x, c.y).and_then(|z| {
-                    let node = &mut self.nodes[j * self.grid.nx + i];
-                    if -z > node.plastic_sinkage {
-                        Some((-z, Vector3::new(c.x, c.y, z)))
-                    } else {
-                        // Above the ground here: whatever it held is released.
-                        node.release();
-                        None
-                    }
-                });
-                pressed.push(hit);
+        let centres: Vec<Vector2<f64>> = ys
+            .clone()
+            .flat_map(|j| xs.clone().map(move |i| (i, j)))
+            .map(|(i, j)| self.grid.node_position(i, j))
+            .collect();
+        let bottoms = shape.bottoms(pose, &centres);
+        let mut pressed: Vec<Option<(f64, Vector3<f64>)>> = Vec::with_capacity(centres.len());
+        for (k, (c, bottom)) in centres.iter().zip(bottoms).enumerate() {
+            let (i, j) = (xs.start + k % nx_local, ys.start + k / nx_local);
+            let node = &mut self.nodes[j * self.grid.nx + i];
+            let hit = bottom.and_then(|z| {
+                if -z > node.plastic_sinkage {
+                    Some((-z, Vector3::new(c.x, c.y, z)))
+                } else {
+                    None
+                }
+            });
+            if hit.is_none() {
+                // Above the ground here: whatever it held is released.
+                node.release();
             }
+            pressed.push(hit);
         }
         let count = pressed.iter().filter(|p| p.is_some()).count();
         if count == 0 {
@@ -204,12 +219,12 @@ mod tests {
             nx: 400,
             ny: 400,
         };
-        let mut terrain = Terrain::new(grid, SoilPreset::Lunar.params()).expect("valid");
+        let mut terrain = Terrain::new(grid, SoilParams::preset(SoilPreset::Lunar)).expect("valid");
         let plate = Cuboid {
             half_extents: Vector3::new(0.2, 0.05, 0.02),
         };
         let pose = BodyPose::at_rest(Vector3::new(0.0, 0.0, 0.02 - 1e-3));
-        let soil = SoilPreset::Lunar.params();
+        let soil = SoilParams::preset(SoilPreset::Lunar);
         let f = terrain.contact(&plate, &pose, &soil.soil_interface(), 1e-3);
         assert!((f.area - 0.04).abs() < 1e-12, "{}", f.area);
         assert!((f.width - 0.08).abs() < 1e-12, "{}", f.width);

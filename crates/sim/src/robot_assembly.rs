@@ -23,6 +23,8 @@ pub(crate) struct RobotHandles {
     pub trunk: RigidBodyHandle,
     pub bodies: Vec<RigidBodyHandle>,
     pub feet: [ColliderHandle; 4],
+    /// The belly shell's convex hull.
+    pub shell: ColliderHandle,
     /// Colliders of each leg except its foot (hip, thigh, calf).
     pub torso: Vec<ColliderHandle>,
 }
@@ -164,6 +166,7 @@ pub(crate) fn insert_robot(
         trunk,
         bodies: loaded.links.iter().map(|l| l.1).collect(),
         feet,
+        shell,
         torso,
     })
 }

@@ -15,7 +15,6 @@ use crate::convert::{quat_to_na, to_na};
 use crate::friction::GroundFriction;
 use crate::ground::RampPhysics;
 use crate::robot_assembly::{RobotHandles, insert_robot};
-use glissade_model::JointDynamics;
 use glissade_model::course::Course;
 use glissade_model::leg::{Leg, NUM_JOINTS};
 use glissade_model::observation::{BaseState, Contact, Imu, JointState, JointTorques, Observation};
@@ -23,6 +22,11 @@ use glissade_model::ramp::Ramp;
 use glissade_model::robot_model::RobotModel;
 use glissade_model::scenario::Scenario;
 use glissade_model::start_state::StartState;
+use glissade_model::{JointDynamics, TerrainKind};
+
+mod regolith_contact;
+
+use regolith_contact::RegolithGround;
 
 /// Why a world could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -52,6 +56,8 @@ pub struct World {
     base_acceleration: Vector3<f64>,
     feet: [Contact; 4],
     belly: Contact,
+    /// The deformable ground, when the scenario's terrain is regolith.
+    regolith: Option<RegolithGround>,
 }
 
 impl World {
@@ -78,6 +84,11 @@ impl World {
         arclength: f64,
         start: &StartState,
     ) -> Result<Self, WorldError> {
+        if scenario.terrain() != TerrainKind::Rigid {
+            return Err(WorldError::BadStart(
+                "a course is rigid ground: regolith is laid over ramps only".into(),
+            ));
+        }
         let empty = RampPhysics::on_course(scenario, course, arclength);
         let ramp = empty.ramp;
         let origin = course.at(arclength).position;
@@ -98,10 +109,20 @@ impl World {
         let robot = insert_robot(&mut empty.physics, model)?;
         let friction = empty.friction(scenario, robot.torso.clone());
         let RampPhysics {
-            physics,
+            mut physics,
             ground,
             ramp,
         } = empty;
+        let regolith = match scenario.terrain() {
+            TerrainKind::Rigid => None,
+            TerrainKind::Regolith => {
+                // The soil carries the robot: the rigid ramp touches nothing.
+                if let Some(collider) = physics.colliders.get_mut(ground) {
+                    collider.set_collision_groups(InteractionGroups::none());
+                }
+                Some(RegolithGround::new(scenario, &ramp, model)?)
+            }
+        };
         let gravity = Vector3::new(0.0, 0.0, -scenario.gravity());
         let mut world = Self {
             physics,
@@ -119,6 +140,7 @@ impl World {
             base_acceleration: Vector3::zeros(),
             feet: [Contact::default(); 4],
             belly: Contact::default(),
+            regolith,
         };
         let base_position = origin + frame.to_world(&start.base_position);
         let base_orientation = frame.rotation() * start.base_orientation;
@@ -168,6 +190,7 @@ impl World {
     /// Advances the world by one time step.
     pub fn step(&mut self) {
         self.apply_joint_torques();
+        self.apply_regolith();
         self.physics.step_with_events(&self.friction, &());
         self.time += self.dt;
         self.update_sensors();
@@ -349,6 +372,10 @@ impl World {
         let velocity = self.base_state().linear_velocity;
         self.base_acceleration = (velocity - self.base_velocity_before) / self.dt;
         self.base_velocity_before = velocity;
+        if self.regolith.is_some() {
+            // The feet's and belly's contacts are the soil's, set with its forces.
+            return;
+        }
         let np = &self.physics.narrow_phase;
         for leg in Leg::ALL {
             let (force, loaded) =
