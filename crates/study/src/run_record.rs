@@ -6,7 +6,7 @@
 //! Only an `ok` record carries a CoT.
 
 use glissade_cot::run_cot::RunCot;
-use glissade_model::{Mode, RunSetup, Scenario, WalkPreset};
+use glissade_model::{Mode, RunSetup, Scenario, TerrainKind, WalkPreset};
 use serde::{Deserialize, Serialize};
 
 /// How a run ended. Only `Ok` runs carry a CoT.
@@ -64,6 +64,9 @@ pub struct RunConditions {
     pub gravity_mps2: f64,
     /// Seed of the run's perturbation.
     pub seed: u64,
+    /// The ground (records written before regolith existed were on the rigid ramp).
+    #[serde(default)]
+    pub terrain: TerrainKind,
 }
 
 impl RunConditions {
@@ -81,6 +84,7 @@ impl RunConditions {
             mu_d: scenario.mu_d(),
             gravity_mps2: scenario.gravity(),
             seed: scenario.seed(),
+            terrain: scenario.terrain(),
         }
     }
 }
