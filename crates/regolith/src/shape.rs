@@ -46,10 +46,14 @@ pub trait ContactShape {
     /// no node: footprints only lower the ground).
     fn lowest(&self, pose: &BodyPose) -> f64;
 
-    /// [`ContactShape::bottom`] for many points at one pose (a shape may place itself once
-    /// for all of them).
-    fn bottoms(&self, pose: &BodyPose, points: &[Vector2<f64>]) -> Vec<Option<f64>> {
-        points.iter().map(|p| self.bottom(pose, p.x, p.y)).collect()
+    /// For each of `points` (x, y and the ground's height there), the body's underside where
+    /// it lies below the ground, `None` where it does not (a shape may place itself once for
+    /// all of them, and stop early where it is clearly above).
+    fn pressing(&self, pose: &BodyPose, points: &[(Vector2<f64>, f64)]) -> Vec<Option<f64>> {
+        points
+            .iter()
+            .map(|(p, ground)| self.bottom(pose, p.x, p.y).filter(|z| z < ground))
+            .collect()
     }
 }
 
@@ -131,11 +135,48 @@ impl ContactShape for Cuboid {
 }
 
 /// A convex polyhedron (the belly shell): its faces as outward planes `n . p <= d`, body
-/// frame.
+/// frame, and its underside sampled once on a fine grid of the body's own (x, y) (the shell
+/// is made of faces about as small as a terrain cell, so a face-by-face search under every
+/// node would cost more than the rest of the step).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ConvexHull {
     planes: Vec<(Vector3<f64>, f64)>,
     vertices: Vec<Vector3<f64>>,
+    underside: Underside,
+}
+
+/// A body's underside on a grid of its own (x, y): the lowest z of the body over each
+/// sample, NaN where the vertical misses it.
+#[derive(Clone, Debug, PartialEq)]
+struct Underside {
+    origin: Vector2<f64>,
+    step: f64,
+    nx: usize,
+    ny: usize,
+    z: Vec<f64>,
+}
+
+/// Spacing of the underside samples, m.
+const UNDERSIDE_STEP_M: f64 = 0.0025;
+
+impl Underside {
+    /// Bilinear height at body-frame (u, v); `None` off the sampled underside.
+    fn at(&self, u: f64, v: f64) -> Option<f64> {
+        let fx = (u - self.origin.x) / self.step;
+        let fy = (v - self.origin.y) / self.step;
+        if fx < 0.0 || fy < 0.0 {
+            return None;
+        }
+        let (i, j) = (fx.floor() as usize, fy.floor() as usize);
+        if i + 1 >= self.nx || j + 1 >= self.ny {
+            return None;
+        }
+        let (a, b) = (fx - i as f64, fy - j as f64);
+        let z = |i: usize, j: usize| self.z[j * self.nx + i];
+        let value = (1.0 - a) * ((1.0 - b) * z(i, j) + b * z(i, j + 1))
+            + a * ((1.0 - b) * z(i + 1, j) + b * z(i + 1, j + 1));
+        value.is_finite().then_some(value)
+    }
 }
 
 impl ConvexHull {
@@ -164,7 +205,40 @@ impl ConvexHull {
                 Some((n, n.dot(&a)))
             })
             .collect();
-        (planes.len() >= 4).then_some(Self { planes, vertices })
+        if planes.len() < 4 {
+            return None;
+        }
+        let (mut min, mut max) = (
+            Vector2::repeat(f64::INFINITY),
+            Vector2::repeat(f64::NEG_INFINITY),
+        );
+        for v in &vertices {
+            min = min.inf(&v.xy());
+            max = max.sup(&v.xy());
+        }
+        let nx = ((max.x - min.x) / UNDERSIDE_STEP_M).ceil() as usize + 1;
+        let ny = ((max.y - min.y) / UNDERSIDE_STEP_M).ceil() as usize + 1;
+        let mut hull = Self {
+            planes,
+            vertices,
+            underside: Underside {
+                origin: min,
+                step: UNDERSIDE_STEP_M,
+                nx,
+                ny,
+                z: Vec::new(),
+            },
+        };
+        let own = BodyPose::at_rest(Vector3::zeros());
+        let placed = hull.placed(&own);
+        hull.underside.z = (0..ny)
+            .flat_map(|j| (0..nx).map(move |i| (i, j)))
+            .map(|(i, j)| {
+                let p = min + UNDERSIDE_STEP_M * Vector2::new(i as f64, j as f64);
+                placed.bottom(p.x, p.y).unwrap_or(f64::NAN)
+            })
+            .collect();
+        Some(hull)
     }
 
     /// The hull's vertices, body frame.
@@ -228,9 +302,27 @@ impl ContactShape for ConvexHull {
         self.placed(pose).bottom(x, y)
     }
 
-    fn bottoms(&self, pose: &BodyPose, points: &[Vector2<f64>]) -> Vec<Option<f64>> {
-        let placed = self.placed(pose);
-        points.iter().map(|p| placed.bottom(p.x, p.y)).collect()
+    fn pressing(&self, pose: &BodyPose, points: &[(Vector2<f64>, f64)]) -> Vec<Option<f64>> {
+        let r = pose.rotation.to_rotation_matrix();
+        let inverse = r.transpose();
+        points
+            .iter()
+            .map(|&(p, ground)| {
+                // The underside point above (x, y): a fixed point, started at the ground's
+                // height (exact for an untilted body, second order in the tilt otherwise).
+                let mut z = ground;
+                for _ in 0..3 {
+                    let q = inverse * (Vector3::new(p.x, p.y, z) - pose.position);
+                    let under = self.underside.at(q.x, q.y)?;
+                    let world = pose.position + r * Vector3::new(q.x, q.y, under);
+                    z = world.z;
+                    if z > ground + 0.01 {
+                        return None;
+                    }
+                }
+                (z < ground).then_some(z)
+            })
+            .collect()
     }
 
     fn footprint(&self, pose: &BodyPose) -> (Vector2<f64>, Vector2<f64>) {
@@ -293,5 +385,25 @@ mod tests {
             assert!((a.unwrap() - b.unwrap()).abs() < 1e-6, "{a:?} vs {b:?}");
         }
         assert!(hull.bottom(&level, 0.3, 0.0).is_none());
+        // The sampled underside agrees with the faces under a tilted body (to 0.1 mm).
+        let sunk = BodyPose {
+            position: Vector3::new(0.0, 0.0, 0.015),
+            ..tilted
+        };
+        let points: Vec<(Vector2<f64>, f64)> = (0..40)
+            .map(|k| (Vector2::new(-0.18 + 0.009 * k as f64, 0.01), 0.0))
+            .collect();
+        for ((p, ground), found) in points.iter().zip(hull.pressing(&sunk, &points)) {
+            let exact = hull.bottom(&sunk, p.x, p.y).filter(|z| z < ground);
+            match (found, exact) {
+                (Some(a), Some(b)) => assert!((a - b).abs() < 1e-4, "{a} vs {b} at {p:?}"),
+                (None, None) => {}
+                // Where the underside meets the ground the two may differ by the tolerance.
+                (a, b) => assert!(
+                    a.or(b).is_some_and(|z| z > -1e-4),
+                    "{a:?} vs {b:?} at {p:?}"
+                ),
+            }
+        }
     }
 }

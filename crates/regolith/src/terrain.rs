@@ -134,23 +134,20 @@ impl Terrain {
         }
         let nx_local = xs.len();
         // The patch: nodes the body presses below their permanent depression.
-        let centres: Vec<Vector2<f64>> = ys
+        let points: Vec<(Vector2<f64>, f64)> = ys
             .clone()
             .flat_map(|j| xs.clone().map(move |i| (i, j)))
-            .map(|(i, j)| self.grid.node_position(i, j))
+            .map(|(i, j)| {
+                let ground = self.nodes[j * self.grid.nx + i].surface_height();
+                (self.grid.node_position(i, j), ground)
+            })
             .collect();
-        let bottoms = shape.bottoms(pose, &centres);
-        let mut pressed: Vec<Option<(f64, Vector3<f64>)>> = Vec::with_capacity(centres.len());
-        for (k, (c, bottom)) in centres.iter().zip(bottoms).enumerate() {
+        let bottoms = shape.pressing(pose, &points);
+        let mut pressed: Vec<Option<(f64, Vector3<f64>)>> = Vec::with_capacity(points.len());
+        for (k, ((c, _), bottom)) in points.iter().zip(bottoms).enumerate() {
             let (i, j) = (xs.start + k % nx_local, ys.start + k / nx_local);
             let node = &mut self.nodes[j * self.grid.nx + i];
-            let hit = bottom.and_then(|z| {
-                if -z > node.plastic_sinkage {
-                    Some((-z, Vector3::new(c.x, c.y, z)))
-                } else {
-                    None
-                }
-            });
+            let hit = bottom.map(|z| (-z, Vector3::new(c.x, c.y, z)));
             if hit.is_none() {
                 // Above the ground here: whatever it held is released.
                 node.release();
