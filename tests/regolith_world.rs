@@ -81,3 +81,35 @@ fn the_slider_covers_its_distance_down_twenty_degrees_of_regolith() {
         / run.log.belly_contact.len() as f64;
     assert!(on_belly > 0.75, "on its belly {on_belly:.2} of the time");
 }
+
+#[test]
+fn the_walker_walks_down_twenty_degrees_of_regolith_and_the_slider_crosses_level_ground() {
+    let model = RobotModel::aliengo().expect("model");
+    let params = ControllerParams::default();
+    let slope = scenario(|c| {
+        c.terrain = TerrainKind::Regolith;
+        c.slope_deg = 20.0;
+        c.substeps = Mode::Walk.default_substeps();
+    });
+    let walk = run_mode(&model, &slope, &params, Mode::Walk).expect("run");
+    let level = scenario(|c| c.terrain = TerrainKind::Regolith);
+    let slide = run_mode(&model, &level, &params, Mode::Slide).expect("run");
+    println!(
+        "walking down 20 degrees of regolith: CoT {:?}; sliding on level regolith: CoT {:?} in {:.1} s",
+        walk.record.cot, slide.record.cot, slide.record.duration_s
+    );
+    // The stance feet hold on the slope, and the front feet push off the level soil: a sunk
+    // foot meets the soil ahead of it.
+    assert_eq!(
+        walk.record.status,
+        RunStatus::Ok,
+        "{:?}",
+        walk.record.failure
+    );
+    assert_eq!(
+        slide.record.status,
+        RunStatus::Ok,
+        "{:?}",
+        slide.record.failure
+    );
+}

@@ -46,6 +46,14 @@ pub trait ContactShape {
     /// no node: footprints only lower the ground).
     fn lowest(&self, pose: &BodyPose) -> f64;
 
+    /// The horizontal part of the body's outward normal at its underside point `point`,
+    /// divided by the normal's downward part: the direction, per unit of normal stress on a
+    /// grid cell, in which the soil's pressure on an inclined surface pushes the body
+    /// sideways (default: none, an underside taken as level).
+    fn underside_tilt(&self, _pose: &BodyPose, _point: &Vector3<f64>) -> Vector2<f64> {
+        Vector2::zeros()
+    }
+
     /// For each of `points` (x, y and the ground's height there), the body's underside where
     /// it lies below the ground, `None` where it does not (a shape may place itself once for
     /// all of them, and stop early where it is clearly above).
@@ -79,6 +87,13 @@ impl ContactShape for Sphere {
 
     fn lowest(&self, pose: &BodyPose) -> f64 {
         pose.position.z - self.radius
+    }
+
+    fn underside_tilt(&self, pose: &BodyPose, point: &Vector3<f64>) -> Vector2<f64> {
+        let n = (point - pose.position) / self.radius;
+        // Beyond 72 degrees from the bottom the cell no longer measures the surface.
+        let down = (-n.z).max(0.3);
+        Vector2::new(n.x, n.y) / down
     }
 }
 

@@ -6,8 +6,12 @@
 //! over half its perimeter, counted in grid cells) enters the Bekker term; each node's
 //! normal stress, less the damping `R v_n` (never below zero), and its tangential stress
 //! from the body's slip over the step act on the node's cell at the body's underside. The
-//! sum is the force, and its moment about the body's origin the torque. A node under no body
-//! keeps its state: footprints and tracks persist.
+//! normal stress pushes along the body's own surface (a cell keeps its vertical share): on a
+//! sunk sphere's front also backwards, so that a foot pushed sideways meets the soil ahead of
+//! it, which stresses along the terrain normal alone would not give (the walker's stance
+//! feet then crept downhill until it fell at 20 degrees). The sum is the force, and its
+//! moment about the body's origin the torque. A node under no body keeps its state:
+//! footprints and tracks persist.
 
 use nalgebra::{Vector2, Vector3};
 
@@ -192,7 +196,11 @@ impl Terrain {
                 let v = pose.velocity_at(&point);
                 let normal = (sigma - self.soil.damping * v.z).max(0.0);
                 let tau = node.shear_stress(interface, sigma, v.xy() * dt);
-                let f = cell_area * Vector3::new(tau.x, tau.y, normal);
+                // The pressure acts along the body's surface: on an inclined part of it (a
+                // sunk foot's front), also sideways; a cell carries the same vertical share.
+                let tilt = shape.underside_tilt(pose, &point);
+                let f = cell_area
+                    * Vector3::new(tau.x - normal * tilt.x, tau.y - normal * tilt.y, normal);
                 out.force += f;
                 out.torque += (point - pose.position).cross(&f);
                 out.max_sinkage = out.max_sinkage.max(sinkage);
@@ -228,5 +236,36 @@ mod tests {
         let p = soil.bekker_pressure(1e-3, 0.08);
         assert!((f.force.z - p * 0.04).abs() < 1e-6 * p);
         assert!(f.torque.norm() < 1e-9 * f.force.z);
+    }
+
+    #[test]
+    fn a_sunk_sphere_pushed_sideways_meets_the_soil_ahead_of_it() {
+        use crate::shape::Sphere;
+        let soil = SoilParams::preset(SoilPreset::Lunar);
+        let grid = TerrainGrid {
+            origin: Vector2::new(-0.1, -0.1),
+            cell: 0.001,
+            nx: 200,
+            ny: 200,
+        };
+        let mut terrain = Terrain::new(grid, soil).expect("valid");
+        let foot = Sphere { radius: 0.0265 };
+        let interface = soil.soil_interface();
+        // Sink it 1.5 cm, then push it forward by 2 mm at 1 cm/s.
+        let mut pose = BodyPose::at_rest(Vector3::new(0.0, 0.0, foot.radius - 0.015));
+        let at_rest = terrain.contact(&foot, &pose, &interface, 1e-3);
+        assert!(
+            at_rest.force.x.abs() < 1e-9 * at_rest.force.z,
+            "symmetric at rest"
+        );
+        pose.velocity = Vector3::new(0.01, 0.0, 0.0);
+        let mut pushed = BodyForce::default();
+        for _ in 0..200 {
+            pose.position.x += 0.01 * 1e-3;
+            pushed = terrain.contact(&foot, &pose, &interface, 1e-3);
+        }
+        // The front is pressed into fresh soil, the rear unloads elastically: the pressure on
+        // the sphere's front pushes it back.
+        assert!(pushed.force.x < -0.1 * pushed.force.z, "{:?}", pushed.force);
     }
 }

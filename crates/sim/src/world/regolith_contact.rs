@@ -5,8 +5,9 @@
 //! The height map lies in the ramp frame over the whole ramp, 1 cm cells. The shell is its
 //! convex hull (the collision shape of the rigid ramp's runs), with the shell-regolith
 //! interface for its shear: no adhesion, the scenario's torso friction mu_s, the soil's shear
-//! modulus. The feet are their spheres with the soil's own shear law. Other parts of the
-//! legs do not touch the regolith. The rigid ramp's collider stays in the world but collides
+//! modulus. The feet are their spheres with the soil's own shear law, the pressure on them
+//! acting along their surface (so that a sunk foot meets the soil ahead of it). Other parts
+//! of the legs do not touch the regolith. The rigid ramp's collider stays in the world but collides
 //! with nothing, so that no rigid contact adds to the soil's.
 
 use glissade_model::{Leg, RobotModel, Scenario};
