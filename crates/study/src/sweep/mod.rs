@@ -240,7 +240,8 @@ pub fn run_sweep(
         })
         .collect();
     results.into_iter().collect::<Result<Vec<()>, _>>()?;
-    // The traverse block, after the grid: in the whole sweep, or in shard 1 of a cluster's.
+    // The traverse block, after the grid: in the whole sweep, or in shard 1 of a cluster's;
+    // not in a sweep stopped early (--stop-after counts the grid's runs).
     let traverses = if options.shard.is_none_or(|s| s.index == 1) && options.stop_after.is_none() {
         traverse_block::run_traverse_block(config, &options.out, options.jobs, &|done, total| {
             progress.stage(&format!("traverse block: {done} of {total} traverses"))
