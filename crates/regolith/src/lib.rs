@@ -22,7 +22,7 @@ pub mod shape;
 pub mod soil;
 pub mod terrain;
 
-pub use node::{NodeState, NodeStress};
+pub use node::NodeState;
 pub use shape::{BodyPose, ContactShape, ConvexHull, Cuboid, Sphere};
 pub use soil::{Interface, SoilError, SoilParams, SoilPreset};
 pub use terrain::{BodyForce, Terrain, TerrainGrid};

@@ -36,15 +36,6 @@ pub struct NodeState {
     pub shear_stiffness: f64,
 }
 
-/// The stress the node puts on the body at one step.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct NodeStress {
-    /// Normal stress along the terrain normal, Pa (>= 0).
-    pub normal: f64,
-    /// Tangential stress in the terrain plane, Pa.
-    pub shear: Vector2<f64>,
-}
-
 impl NodeState {
     /// Height of the ground at the node, terrain frame, m.
     pub fn surface_height(&self) -> f64 {

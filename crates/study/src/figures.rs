@@ -151,24 +151,29 @@ where
 }
 
 fn save(out: &Path, stem: &str, figure: &Figure) -> Result<(), StudyError> {
-    for ext in ["png", "svg"] {
-        let path = out.join(format!("{stem}.{ext}"));
-        let tmp = out.join(format!("{stem}.tmp.{ext}"));
-        let result = if ext == "png" {
-            draw(BitMapBackend::new(&tmp, SIZE).into_drawing_area(), figure)
-        } else {
-            draw(SVGBackend::new(&tmp, SIZE).into_drawing_area(), figure)
-        };
-        let written = result
-            .map_err(StudyError::output(format!("drawing {}", path.display())))
-            .and_then(|()| std::fs::rename(&tmp, &path).map_err(StudyError::io(&path)));
-        if written.is_err() {
-            // Nothing half-drawn stays behind.
-            let _ = std::fs::remove_file(&tmp);
-        }
-        written?;
+    write_figure(&out.join(format!("{stem}.png")), |tmp| {
+        draw(BitMapBackend::new(tmp, SIZE).into_drawing_area(), figure)
+    })?;
+    write_figure(&out.join(format!("{stem}.svg")), |tmp| {
+        draw(SVGBackend::new(tmp, SIZE).into_drawing_area(), figure)
+    })
+}
+
+/// Draws a figure into a temporary file beside `path` with `draw`, then renames it into
+/// place: nothing half-drawn stays behind.
+pub(crate) fn write_figure(
+    path: &Path,
+    draw: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), StudyError> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("out");
+    let tmp = path.with_extension(format!("tmp.{ext}"));
+    let written = draw(&tmp)
+        .map_err(StudyError::output(format!("drawing {}", path.display())))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(StudyError::io(path)));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
-    Ok(())
+    written
 }
 
 fn curves_by<F: Fn(&glissade_cot::stats::ConditionStats) -> Option<String>>(

@@ -9,7 +9,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::StudyError;
-use crate::figures::{FONT, register_font};
+use crate::figures::{FONT, register_font, write_figure};
 use crate::traverse::record::TraverseRecord;
 
 const WIDTH: u32 = 1100;
@@ -189,31 +189,18 @@ pub fn draw_traverse_figure(
         });
     }
     let size = (WIDTH, PROFILE_ROW * records.len() as u32 + ENERGY_PANEL);
-    for path in [png.with_extension("png"), png.with_extension("svg")] {
-        let tmp = path.with_extension(format!(
-            "tmp.{}",
-            path.extension().and_then(|x| x.to_str()).unwrap_or("out")
-        ));
-        let result = if path.extension().is_some_and(|x| x == "png") {
-            draw(
-                BitMapBackend::new(&tmp, size).into_drawing_area(),
-                course,
-                records,
-            )
-        } else {
-            draw(
-                SVGBackend::new(&tmp, size).into_drawing_area(),
-                course,
-                records,
-            )
-        };
-        let written = result
-            .map_err(StudyError::output(format!("drawing {}", path.display())))
-            .and_then(|()| std::fs::rename(&tmp, &path).map_err(StudyError::io(&path)));
-        if written.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        written?;
-    }
-    Ok(())
+    write_figure(&png.with_extension("png"), |tmp| {
+        draw(
+            BitMapBackend::new(tmp, size).into_drawing_area(),
+            course,
+            records,
+        )
+    })?;
+    write_figure(&png.with_extension("svg"), |tmp| {
+        draw(
+            SVGBackend::new(tmp, size).into_drawing_area(),
+            course,
+            records,
+        )
+    })
 }

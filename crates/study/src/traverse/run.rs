@@ -241,7 +241,9 @@ pub fn run_traverse(
 
     let mut trace = Trace::default();
     let mut obs = world.observe();
-    let start_m = course.locate(&obs.base.position).arclength;
+    // Where the robot is on the path: located once per step, after it.
+    let mut here = course.locate(&obs.base.position);
+    let start_m = here.arclength;
     trace.push(&obs, start_m);
     let steps_per_decision = (settings.decision_period_s / world.time_step())
         .round()
@@ -253,7 +255,6 @@ pub fn run_traverse(
         if let Some(reason) = diverged(&obs) {
             break (RunStatus::Diverged, Some(reason));
         }
-        let here = course.locate(&obs.base.position);
         let up = obs.base.orientation * Vector3::z();
         let tilt = up.dot(&here.normal()).clamp(-1.0, 1.0).acos().to_degrees();
         if tilt > FALL_TILT_DEG {
@@ -327,8 +328,8 @@ pub fn run_traverse(
         if let Some(bag) = bag.as_deref_mut() {
             bag.record(&obs, &controller_state(&switch))?;
         }
-        let s = course.locate(&obs.base.position).arclength;
-        trace.push(&obs, s);
+        here = course.locate(&obs.base.position);
+        trace.push(&obs, here.arclength);
     };
     if let Some(message) = switch.failure() {
         // A handover that could not be built is the traverse's failure, if nothing worse.
