@@ -36,12 +36,25 @@ fn sweep(out: &Path, jobs: usize, resume: bool, stop_after: Option<usize>) {
     write_summary(out, &config, &analysis).expect("summary");
 }
 
-/// crossings.csv agrees with conditions.csv: for every compared pair, Delta CoT from the
-/// conditions' means at the shared slopes, its sign changes interpolated linearly, are
-/// exactly the reported transition angles, and a pair without a sign change says so.
+/// A fresh sweep into `out` on two workers.
+fn two_workers(out: &Path) -> SweepOptions {
+    SweepOptions {
+        out: out.to_path_buf(),
+        jobs: 2,
+        resume: false,
+        stop_after: None,
+        keep_logs: false,
+        shard: None,
+    }
+}
+
+/// crossings.csv agrees with conditions.csv on the ground `terrain`: for every compared
+/// pair, Delta CoT from the conditions' means at the shared slopes, its sign changes
+/// interpolated linearly, are exactly the reported transition angles, and a pair without a
+/// sign change says so.
 ///
 /// Long on purpose: one comparison of two tables, pair by pair.
-fn assert_crossings_follow_the_conditions(dir: &Path, config: &SweepConfig) {
+fn assert_crossings_follow_the_conditions(dir: &Path, config: &SweepConfig, terrain: &str) {
     let conditions = read_frame(&dir.join("conditions.csv")).expect("conditions.csv");
     let crossings = read_frame(&dir.join("crossings.csv")).expect("crossings.csv");
     let text = |frame: &polars::prelude::DataFrame, name: &str| -> Vec<String> {
@@ -55,16 +68,18 @@ fn assert_crossings_follow_the_conditions(dir: &Path, config: &SweepConfig) {
             .collect()
     };
     let mode = text(&conditions, "mode");
+    let ground = text(&conditions, "terrain");
     let slope = float_column(&conditions, "slope_deg").expect("slope");
     let speed = float_column(&conditions, "speed_mps").expect("speed");
     let mu = float_column(&conditions, "mu_s").expect("mu");
     let mean = float_column(&conditions, "cot_mean").expect("mean");
     let mean_of = |m: &str, s: f64, pick: &dyn Fn(usize) -> bool| -> Option<f64> {
         (0..mode.len())
-            .find(|&i| mode[i] == m && slope[i] == s && pick(i))
+            .find(|&i| mode[i] == m && ground[i] == terrain && slope[i] == s && pick(i))
             .map(|i| mean[i])
     };
     let verdict = text(&crossings, "verdict");
+    let pair_ground = text(&crossings, "terrain");
     let pair_speed = float_column(&crossings, "speed_mps").expect("speed");
     let pair_mu = float_column(&crossings, "mu_s").expect("mu");
     let alpha = crossings
@@ -91,7 +106,7 @@ fn assert_crossings_follow_the_conditions(dir: &Path, config: &SweepConfig) {
                 .map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1))
                 .collect();
             let rows: Vec<usize> = (0..crossings.height())
-                .filter(|&r| pair_speed[r] == v && pair_mu[r] == m)
+                .filter(|&r| pair_ground[r] == terrain && pair_speed[r] == v && pair_mu[r] == m)
                 .collect();
             let reported: Vec<f64> = rows.iter().filter_map(|&r| alpha.get(r)).collect();
             assert_eq!(
@@ -160,7 +175,7 @@ fn quick_sweep_writes_every_output_and_is_reproducible() {
             && summary.contains("[walk]")
     );
 
-    assert_crossings_follow_the_conditions(&two, &config);
+    assert_crossings_follow_the_conditions(&two, &config, "rigid");
 
     // One worker gives the same table.
     let one = out_dir("one");
@@ -346,14 +361,7 @@ fn the_traverse_block_runs_every_policy_resumes_and_reports() {
     config.traverse.mu_s = vec![0.6];
     config.traverse.repetitions = 1;
     let out = out_dir("traverse");
-    let options = SweepOptions {
-        out: out.clone(),
-        jobs: 2,
-        resume: false,
-        stop_after: None,
-        keep_logs: false,
-        shard: None,
-    };
+    let options = two_workers(&out);
     let grid = plan(&config).len();
     let done = run_sweep(&config, &options, &Silent).expect("sweep");
     assert_eq!(done, grid + 4, "the grid's runs and the four traverses");
@@ -383,5 +391,84 @@ fn the_traverse_block_runs_every_policy_resumes_and_reports() {
         ..options
     };
     assert_eq!(run_sweep(&config, &resumed, &Silent).expect("resume"), 0);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The regolith block: the quick grid again on lunar regolith, every run recorded on its
+/// soil, its transition angles computed from its own conditions only, its own figures and
+/// its section of summary.md next to the rigid angles.
+#[test]
+fn the_regolith_block_runs_the_grid_on_soil_and_reports_it_beside_the_rigid_ramp() {
+    use glissade::model::{SoilPreset, TerrainKind};
+    use glissade::study::figures::REGOLITH_PREFIX;
+    let mut config = SweepConfig::quick();
+    config.regolith.enabled = true;
+    let rigid_only = {
+        let mut c = config.clone();
+        c.regolith.enabled = false;
+        plan(&c)
+    };
+    let planned = plan(&config);
+    assert_eq!(planned.len(), 2 * rigid_only.len(), "the grid twice");
+    let out = out_dir("regolith");
+    let options = two_workers(&out);
+    run_sweep(&config, &options, &Silent).expect("sweep");
+    let runs = load_runs(&config, &out).expect("runs");
+    assert_eq!(runs.len(), planned.len());
+    for run in &runs {
+        let setup = run.record.conditions.setup;
+        let on_soil = run.run_id.contains("regolith-");
+        assert_eq!(
+            (setup.terrain, setup.soil),
+            if on_soil {
+                (TerrainKind::Regolith, Some(SoilPreset::Lunar))
+            } else {
+                (TerrainKind::Rigid, None)
+            },
+            "{}",
+            run.run_id
+        );
+        assert_eq!(
+            run.record.status,
+            glissade::study::run_record::RunStatus::Ok,
+            "{}: {:?}",
+            run.run_id,
+            run.record.failure
+        );
+    }
+    // The same seed and condition on the two grounds are two different runs.
+    let cot_of = |id: &str| {
+        runs.iter()
+            .find(|r| r.run_id == id)
+            .and_then(|r| r.record.cot)
+            .expect("ok run")
+    };
+    let rigid = cot_of("slide-a30.0-mu0.40-r00");
+    let soil = cot_of("slide-regolith-a30.0-mu0.40-r00");
+    assert!((rigid - soil).abs() > 1e-3 * rigid, "{rigid} vs {soil}");
+    let analysis = analyse(&config, &runs);
+    write_tables(&out, &runs, &analysis).expect("tables");
+    draw_figures(&out, &analysis).expect("figures");
+    write_summary(&out, &config, &analysis).expect("summary");
+    assert_crossings_follow_the_conditions(&out, &config, "rigid");
+    assert_crossings_follow_the_conditions(&out, &config, "regolith");
+    for f in FIGURES {
+        for ext in ["png", "svg"] {
+            let path = out.join(format!("{REGOLITH_PREFIX}{f}.{ext}"));
+            assert!(
+                std::fs::metadata(&path).is_ok_and(|m| m.len() > 1000),
+                "{}",
+                path.display()
+            );
+        }
+    }
+    let summary = std::fs::read_to_string(out.join("summary.md")).expect("summary");
+    let section = &summary[summary
+        .find("## On lunar regolith, next to the rigid ramp")
+        .expect("regolith section")..];
+    for mu in &config.comparison.mu_s {
+        assert!(section.contains(&format!("| 0.2 | {mu} |")), "{section}");
+    }
+    assert!(section.contains("reference / identified / lunar regolith"));
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -76,6 +76,9 @@ pub enum SoilArg {
     Toyoura,
     /// Dry sand (LLL).
     DrySand,
+    /// glissade's DEM gravel, fitted by `glissade calibrate-soil` (with its own shell
+    /// interface: the run's mu_s does not act on the belly).
+    DemGravel,
 }
 
 impl From<SoilArg> for SoilPreset {
@@ -84,6 +87,7 @@ impl From<SoilArg> for SoilPreset {
             SoilArg::Lunar => SoilPreset::Lunar,
             SoilArg::Toyoura => SoilPreset::Toyoura,
             SoilArg::DrySand => SoilPreset::DrySand,
+            SoilArg::DemGravel => SoilPreset::DemGravel,
         }
     }
 }
@@ -158,6 +162,16 @@ pub enum Command {
     /// Cross a course of changing slope (default: the crater wall) walking, sliding, or
     /// deciding on the way, and print the record of each policy.
     Traverse(TraverseArgs),
+    /// Fit the regolith's soil to the DEM gravel with a virtual bevameter (a plate pressed
+    /// into a flat bed, then dragged across it) and print the fitted parameters.
+    CalibrateSoil {
+        /// Where the settled flat bed is cached.
+        #[arg(long, default_value = "cache/granular")]
+        cache: PathBuf,
+        /// Print one JSON object (the soil, the interface and the three curves).
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// The traverse policies.
@@ -279,12 +293,17 @@ pub struct SweepArgs {
     /// Output folder.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
-    /// Repetitions per condition, granular block included (overrides the configuration).
+    /// Repetitions per condition, granular and regolith blocks included (overrides the
+    /// configuration).
     #[arg(long)]
     pub reps: Option<usize>,
     /// Skip the granular block (SPEC section 8 replays on a gravel bed, the slow part).
     #[arg(long)]
     pub no_granular: bool,
+    /// Skip the regolith block (the walking and sliding grids again, closed loop on
+    /// deformable lunar regolith).
+    #[arg(long)]
+    pub no_regolith: bool,
     /// Add the traverse block: every traverse policy on the crater wall at each of its
     /// torso frictions, with its repetitions (the configuration's [traverse], off by
     /// default; about 7.5 minutes on two cores).

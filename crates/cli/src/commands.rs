@@ -1,7 +1,7 @@
 //! Dispatch: each subcommand parsed by [`crate::args`] calls the study pipeline and prints
 //! what it returns. No physics, control or pipeline logic lives here.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use glissade_study::analysis::{Analysis, analyse, write_tables};
@@ -16,6 +16,7 @@ use glissade_study::model::{Mode, RobotModel, Scenario, ScenarioConfig};
 use glissade_study::rigid_run::{BagLog, run_rigid};
 use glissade_study::run_config::{ControllerParams, RunConfig};
 use glissade_study::sim::bag::{BagWriter, read_bag};
+use glissade_study::soil_calibration::{CalibrationSettings, calibrate};
 use glissade_study::summary::write_summary;
 use glissade_study::sweep::config::SweepConfig;
 use glissade_study::sweep::merge::merge_shards;
@@ -88,6 +89,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Export(args) => export(&args),
         Command::Cot(args) => cot(&args),
         Command::Traverse(args) => traverse(&args),
+        Command::CalibrateSoil { cache, json } => calibrate_soil(cache, json),
     }
 }
 
@@ -183,9 +185,13 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     if let Some(reps) = args.reps {
         config.repetitions = reps;
         config.granular.repetitions = reps;
+        config.regolith.repetitions = reps;
     }
     if args.no_granular {
         config.granular.enabled = false;
+    }
+    if args.no_regolith {
+        config.regolith.enabled = false;
     }
     if args.traverse {
         config.traverse.enabled = true;
@@ -360,4 +366,36 @@ fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
         every: args.log_every as usize,
     });
     Ok(run_rigid(&model, &scenario, &params, &spec, log)?)
+}
+
+/// `glissade calibrate-soil`: the bevameter tests on the DEM gravel and the fitted soil.
+fn calibrate_soil(cache: PathBuf, json: bool) -> anyhow::Result<()> {
+    let settings = CalibrationSettings {
+        cache_dir: cache,
+        ..CalibrationSettings::default()
+    };
+    let bar = ReplayBar::new()?;
+    let calibration = calibrate(&settings, &mut |stage, f| bar.show(stage, f))?;
+    bar.finish();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&calibration)?);
+        return Ok(());
+    }
+    let s = &calibration.soil;
+    let i = &calibration.shell_interface;
+    println!("DEM gravel ({} particles), fitted:", calibration.particles);
+    println!(
+        "  k_c                {:.4e} N/m^(n+1) (cohesionless)",
+        s.k_c
+    );
+    println!("  k_phi              {:.4e} N/m^(n+2)", s.k_phi);
+    println!("  n                  {:.4}", s.n);
+    println!("  cohesion           {:.1} Pa", s.cohesion);
+    println!("  friction angle     {:.2} deg", s.friction_angle_deg);
+    println!("  K (soil)           {:.5} m", s.shear_modulus);
+    println!(
+        "  shell interface    friction {:.4}, K {:.5} m",
+        i.friction, i.shear_modulus
+    );
+    Ok(())
 }

@@ -90,7 +90,7 @@ fn print_table(r: &RunRecord) {
         ("speed (commanded)", format!("{} m/s", cond.speed_mps)),
         ("mu_s / mu_d", format!("{} / {:.4}", cond.mu_s, cond.mu_d)),
         ("gravity", format!("{} m/s^2", cond.gravity_mps2)),
-        ("terrain", cond.terrain.label().to_string()),
+        ("terrain", cond.setup.terrain.label().to_string()),
         ("seed", cond.seed.to_string()),
         ("energy", format!("{:.4} J", r.energy_j)),
         ("distance", format!("{:.4} m", r.distance_m)),

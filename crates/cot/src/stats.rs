@@ -172,6 +172,20 @@ pub fn stats_frame(stats: &[ConditionStats]) -> Result<DataFrame, TableError> {
                 .collect::<Vec<_>>(),
         ),
         Column::new(
+            "terrain".into(),
+            stats
+                .iter()
+                .map(|c| c.setup.terrain.label())
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "soil".into(),
+            stats
+                .iter()
+                .map(|c| c.setup.soil.map(|s| s.label()))
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
             "slope_deg".into(),
             stats.iter().map(|c| c.slope_deg).collect::<Vec<_>>(),
         ),

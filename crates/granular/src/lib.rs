@@ -8,10 +8,12 @@
 //! - [`bed`]: bed generation, settling and the on-disk cache;
 //! - [`robot_shape`]: the robot's collision geometry seen by the particles;
 //! - [`floating_base`]: a free base whose joints follow a prescribed trajectory;
-//! - [`replay`]: the two coupled, step by step.
+//! - [`replay`]: the two coupled, step by step;
+//! - [`bevameter`]: the soil tests (plate pressing and shearing) on a flat bed.
 
 pub mod bed;
 mod bed_cache;
+pub mod bevameter;
 pub mod contact_law;
 pub mod container;
 pub mod floating_base;

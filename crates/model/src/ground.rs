@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// The ground under the robot.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum TerrainKind {
     /// The rigid ramp (one rapier cuboid with the torso friction hook).
@@ -14,7 +14,7 @@ pub enum TerrainKind {
 }
 
 /// The named soils of the regolith.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SoilPreset {
     /// Apollo-derived lunar soil (Wong; Lunar Sourcebook), as in Chrono's Viper demo; already
@@ -25,6 +25,10 @@ pub enum SoilPreset {
     Toyoura,
     /// Dry sand, LLL (Wong).
     DrySand,
+    /// glissade's own DEM gravel (the sweep's granular bed: 2 cm particles, 29 MPa), fitted
+    /// by `glissade calibrate-soil`'s virtual bevameter; with its own shell interface (the
+    /// DEM's shell is steel on gravel, whatever the run's torso friction).
+    DemGravel,
 }
 
 impl TerrainKind {
@@ -33,6 +37,18 @@ impl TerrainKind {
         match self {
             TerrainKind::Rigid => "rigid",
             TerrainKind::Regolith => "regolith",
+        }
+    }
+}
+
+impl SoilPreset {
+    /// The name in records, configurations and on the command line.
+    pub fn label(&self) -> &'static str {
+        match self {
+            SoilPreset::Lunar => "lunar",
+            SoilPreset::Toyoura => "toyoura",
+            SoilPreset::DrySand => "dry-sand",
+            SoilPreset::DemGravel => "dem-gravel",
         }
     }
 }

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::actuators::ActuatorPreset;
+use crate::ground::{SoilPreset, TerrainKind};
 
 /// Locomotion mode of a run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -80,7 +81,7 @@ impl std::fmt::Display for WalkPreset {
 }
 
 /// How a run was set up besides its physical conditions: the walker preset (walking runs
-/// only) and the joint actuators.
+/// only), the joint actuators and the ground (the rigid ramp, or regolith of a soil).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct RunSetup {
     /// The walker preset; `None` for runs without a walker (sliding, replays).
@@ -89,6 +90,12 @@ pub struct RunSetup {
     /// The joint actuators (records written before the field existed ran ideal joints).
     #[serde(default = "ideal")]
     pub actuators: ActuatorPreset,
+    /// The ground (records written before regolith existed were on the rigid ramp).
+    #[serde(default)]
+    pub terrain: TerrainKind,
+    /// The regolith's soil; `None` on the rigid ramp.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub soil: Option<SoilPreset>,
 }
 
 fn ideal() -> ActuatorPreset {
@@ -97,11 +104,26 @@ fn ideal() -> ActuatorPreset {
 
 impl RunSetup {
     /// The setup's name in tables: `reference / identified`, or `identified` without a
-    /// walker.
+    /// walker; on regolith followed by the soil, `reference / identified / lunar regolith`.
     pub fn label(&self) -> String {
-        match self.walker {
+        let mut label = match self.walker {
             Some(w) => format!("{} / {}", w.label(), self.actuators.label()),
             None => self.actuators.label().to_string(),
+        };
+        if self.terrain != TerrainKind::Rigid {
+            label += &match self.soil {
+                Some(soil) => format!(" / {} {}", soil.label(), self.terrain.label()),
+                None => format!(" / {}", self.terrain.label()),
+            };
+        }
+        label
+    }
+
+    /// The same setup without the walker: the sliding runs compared with a walking setup.
+    pub fn without_walker(&self) -> Self {
+        Self {
+            walker: None,
+            ..*self
         }
     }
 }

@@ -12,11 +12,13 @@
 //!   it took;
 //! - [`shape`]: the bodies that press on the ground (spheres, boxes, convex hulls);
 //! - [`terrain`]: the height map of nodes, the contact patch of a body (its width b = 2A/L
-//!   for the Bekker term) and the force and torque on the body.
+//!   for the Bekker term) and the force and torque on the body;
+//! - [`fit`]: the parameters fitted to soil-test curves (pressure-sinkage, shear).
 //!
 //! Frame: the terrain frame, z along the undisturbed surface's normal, the undisturbed
 //! surface at z = 0 (on a ramp, tilt it with the ramp).
 
+pub mod fit;
 pub mod node;
 pub mod shape;
 pub mod soil;

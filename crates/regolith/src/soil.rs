@@ -68,6 +68,30 @@ fn first_invalid(checks: &[(&'static str, f64, bool, &'static str)]) -> Result<(
     }
 }
 
+/// The `dem-gravel` soil as `glissade calibrate-soil` fitted it (k_c, k_phi, n, c, phi, K):
+/// README, "Deformable regolith", for the curves and the command.
+const DEM_GRAVEL_SOIL: (f64, f64, f64, f64, f64, f64) = (0.0, 5.596e5, 1.2085, 0.0, 31.18, 0.00320);
+
+/// The `dem-gravel` shell interface as `glissade calibrate-soil` fitted it (the steel
+/// plate's drag): friction and K.
+const DEM_GRAVEL_SHELL: (f64, f64) = (0.6672, 0.01853);
+
+impl Interface {
+    /// The belly shell's interface with the soil `preset` when the soil fixes it:
+    /// `dem-gravel`'s shell is the DEM's steel on gravel whatever the run's torso friction;
+    /// `None` for the other presets, whose shell interface takes the run's mu_s.
+    pub fn shell_of(preset: SoilPreset) -> Option<Interface> {
+        match preset {
+            SoilPreset::DemGravel => Some(Interface {
+                cohesion: 0.0,
+                friction: DEM_GRAVEL_SHELL.0,
+                shear_modulus: DEM_GRAVEL_SHELL.1,
+            }),
+            SoilPreset::Lunar | SoilPreset::Toyoura | SoilPreset::DrySand => None,
+        }
+    }
+}
+
 impl SoilParams {
     /// The parameters of `preset` (elastic stiffness 2e8 Pa/m and damping 3e4 Pa s/m,
     /// Chrono's for the lunar set, for all three).
@@ -76,6 +100,7 @@ impl SoilParams {
             SoilPreset::Lunar => (1.4e3, 8.2e5, 1.0, 170.0, 35.0, 0.0178),
             SoilPreset::Toyoura => (1.37e3, 8.14e5, 1.0, 800.0, 37.2, 0.036),
             SoilPreset::DrySand => (0.99e3, 1.528e6, 1.1, 1040.0, 28.0, 0.02),
+            SoilPreset::DemGravel => DEM_GRAVEL_SOIL,
         };
         SoilParams {
             k_c,
@@ -192,8 +217,16 @@ mod tests {
 
     #[test]
     fn presets_are_valid_and_bad_fields_are_named() {
-        for preset in [SoilPreset::Lunar, SoilPreset::Toyoura, SoilPreset::DrySand] {
+        for preset in [
+            SoilPreset::Lunar,
+            SoilPreset::Toyoura,
+            SoilPreset::DrySand,
+            SoilPreset::DemGravel,
+        ] {
             SoilParams::preset(preset).validate().expect("valid preset");
+            if let Some(interface) = Interface::shell_of(preset) {
+                interface.validate().expect("valid interface");
+            }
         }
         let mut bad = SoilParams::preset(SoilPreset::Lunar);
         bad.friction_angle_deg = 75.0;

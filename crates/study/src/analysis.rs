@@ -15,7 +15,7 @@ use crate::sweep::SavedRun;
 use crate::sweep::config::SweepConfig;
 
 /// Delta CoT of one (speed, mu_s) pair over the shared slopes, for one walking setup (and
-/// the sliding runs on the same actuators).
+/// the sliding runs on the same actuators and ground).
 #[derive(Clone, Debug)]
 pub struct PairResult {
     /// The walking setup (walker preset and actuators).
@@ -39,6 +39,9 @@ pub struct PairResult {
 pub struct Analysis {
     /// The main walking setup (the figures show it; `summary.md` compares the others).
     pub main_setup: RunSetup,
+    /// The main walking setup on regolith, when the sweep has a regolith block (it has its
+    /// own figures and its own section of `summary.md`).
+    pub regolith_setup: Option<RunSetup>,
     /// Per-condition statistics.
     pub conditions: Vec<ConditionStats>,
     /// The comparison pairs.
@@ -92,6 +95,18 @@ pub fn runs_frame(runs: &[SavedRun]) -> Result<DataFrame, StudyError> {
             "actuators".into(),
             runs.iter()
                 .map(|r| r.record.conditions.setup.actuators.label())
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "terrain".into(),
+            runs.iter()
+                .map(|r| r.record.conditions.setup.terrain.label())
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "soil".into(),
+            runs.iter()
+                .map(|r| r.record.conditions.setup.soil.map(|s| s.label()))
                 .collect::<Vec<_>>(),
         ),
         Column::new("slope_deg".into(), f(|r| r.record.conditions.slope_deg)),
@@ -246,17 +261,14 @@ fn half_width(
 }
 
 /// Delta CoT of the pair (`v`, `mu`) for the walking setup `walk_setup`, against the
-/// sliding runs on the same actuators.
+/// sliding runs on the same actuators and ground.
 fn pair(
     config: &SweepConfig,
     conditions: &[ConditionStats],
     walk_setup: RunSetup,
     (v, mu): (f64, f64),
 ) -> PairResult {
-    let slide_setup = RunSetup {
-        walker: None,
-        actuators: walk_setup.actuators,
-    };
+    let slide_setup = walk_setup.without_walker();
     let is_walk =
         |c: &ConditionStats| c.mode == Mode::Walk && c.setup == walk_setup && c.speed_mps == v;
     let is_slide =
@@ -324,6 +336,7 @@ pub fn analyse(config: &SweepConfig, runs: &[SavedRun]) -> Analysis {
         .count();
     Analysis {
         main_setup: config.walk_setups()[0],
+        regolith_setup: config.regolith_setup(),
         conditions,
         pairs,
         runs: runs.len(),
@@ -335,6 +348,8 @@ pub fn analyse(config: &SweepConfig, runs: &[SavedRun]) -> Analysis {
 pub fn crossings_frame(pairs: &[PairResult]) -> Result<DataFrame, StudyError> {
     let mut walker = Vec::new();
     let mut actuators = Vec::new();
+    let mut terrain = Vec::new();
+    let mut soil = Vec::new();
     let mut speed = Vec::new();
     let mut mu = Vec::new();
     let mut verdict = Vec::new();
@@ -357,6 +372,8 @@ pub fn crossings_frame(pairs: &[PairResult]) -> Result<DataFrame, StudyError> {
         for c in rows {
             walker.push(p.setup.walker.map(|w| w.label()));
             actuators.push(p.setup.actuators.label());
+            terrain.push(p.setup.terrain.label());
+            soil.push(p.setup.soil.map(|s| s.label()));
             speed.push(p.speed_mps);
             mu.push(p.mu_s);
             verdict.push(p.verdict.label().to_string());
@@ -376,6 +393,8 @@ pub fn crossings_frame(pairs: &[PairResult]) -> Result<DataFrame, StudyError> {
     DataFrame::new(vec![
         Column::new("walker".into(), walker),
         Column::new("actuators".into(), actuators),
+        Column::new("terrain".into(), terrain),
+        Column::new("soil".into(), soil),
         Column::new("speed_mps".into(), speed),
         Column::new("mu_s".into(), mu),
         Column::new("verdict".into(), verdict),

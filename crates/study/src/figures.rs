@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::Once;
 
 use glissade_cot::crossing::Verdict;
-use glissade_model::Mode;
+use glissade_model::{Mode, RunSetup, TerrainKind};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -203,50 +203,63 @@ fn curves_by<F: Fn(&glissade_cot::stats::ConditionStats) -> Option<String>>(
 /// Names of the figure files (without extension).
 pub const FIGURES: [&str; 3] = ["walk_cot", "slide_cot", "delta_cot"];
 
+/// What the figures of the regolith block are named: the main figures' names behind this.
+pub const REGOLITH_PREFIX: &str = "regolith_";
+
 /// Name of the granular-vs-rigid figure, drawn when the sweep has granular replays.
 pub const GRANULAR_FIGURE: &str = "granular_vs_rigid_cot";
 
-/// Draws every figure of `analysis` into `out`.
+/// The walking, sliding and Delta CoT figures of the walking setup `setup` (and the sliding
+/// runs on its actuators and ground), named `prefix` + [`FIGURES`].
 ///
-/// Long on purpose: the figures of the study, one after the other.
-pub fn draw_figures(out: &Path, analysis: &Analysis) -> Result<(), StudyError> {
-    register_font()?;
+/// Long on purpose: the three figures of a setup, one after the other.
+fn draw_setup_figures(
+    out: &Path,
+    analysis: &Analysis,
+    setup: RunSetup,
+    prefix: &str,
+) -> Result<(), StudyError> {
+    let slide_setup = setup.without_walker();
+    let ground = match setup.soil {
+        Some(soil) if setup.terrain != TerrainKind::Rigid => {
+            format!(" on {} {}", soil.label(), setup.terrain.label())
+        }
+        _ => String::new(),
+    };
     let walk = Figure {
         title: format!(
-            "Walking ({} walker, {} joints): Cost of Transport vs slope",
-            analysis.main_setup.walker.map_or("-", |w| w.label()),
-            analysis.main_setup.actuators
+            "Walking ({} walker, {} joints){ground}: Cost of Transport vs slope",
+            setup.walker.map_or("-", |w| w.label()),
+            setup.actuators
         ),
         y_label: "CoT = E / (m g d)  (-)",
         curves: curves_by(analysis, |c| {
-            (c.mode == Mode::Walk && c.setup == analysis.main_setup)
-                .then(|| format!("v = {} m/s", c.speed_mps))
+            (c.mode == Mode::Walk && c.setup == setup).then(|| format!("v = {} m/s", c.speed_mps))
         }),
         zero_line: false,
         marks: Vec::new(),
         legend: SeriesLabelPosition::UpperLeft,
     };
-    save(out, FIGURES[0], &walk)?;
+    save(out, &format!("{prefix}{}", FIGURES[0]), &walk)?;
     let slide = Figure {
         title: format!(
-            "Sliding ({} joints): Cost of Transport vs slope",
-            analysis.main_setup.actuators
+            "Sliding ({} joints){ground}: Cost of Transport vs slope",
+            setup.actuators
         ),
         y_label: "CoT = E / (m g d)  (-)",
         curves: curves_by(analysis, |c| {
-            (c.mode == Mode::Slide && c.setup.actuators == analysis.main_setup.actuators)
-                .then(|| format!("mu_s = {}", c.mu_s))
+            (c.mode == Mode::Slide && c.setup == slide_setup).then(|| format!("mu_s = {}", c.mu_s))
         }),
         zero_line: false,
         marks: Vec::new(),
         legend: SeriesLabelPosition::UpperRight,
     };
-    save(out, FIGURES[1], &slide)?;
+    save(out, &format!("{prefix}{}", FIGURES[1]), &slide)?;
     let mut marks = Vec::new();
     let curves = analysis
         .pairs
         .iter()
-        .filter(|p| p.setup == analysis.main_setup)
+        .filter(|p| p.setup == setup)
         .enumerate()
         .map(|(i, p)| {
             if let Verdict::Crossings(c) = &p.verdict {
@@ -265,14 +278,24 @@ pub fn draw_figures(out: &Path, analysis: &Analysis) -> Result<(), StudyError> {
         })
         .collect();
     let delta = Figure {
-        title: "Delta CoT = CoT(slide) - CoT(walk); below zero sliding is cheaper".into(),
+        title: format!("Delta CoT = CoT(slide) - CoT(walk){ground}; below zero sliding is cheaper"),
         y_label: "Delta CoT  (-)",
         curves,
         zero_line: true,
         marks,
         legend: SeriesLabelPosition::LowerLeft,
     };
-    save(out, FIGURES[2], &delta)?;
+    save(out, &format!("{prefix}{}", FIGURES[2]), &delta)
+}
+
+/// Draws every figure of `analysis` into `out`: the main setup's, the regolith block's
+/// (when the sweep has one) and the granular comparison (when it has replays).
+pub fn draw_figures(out: &Path, analysis: &Analysis) -> Result<(), StudyError> {
+    register_font()?;
+    draw_setup_figures(out, analysis, analysis.main_setup, "")?;
+    if let Some(regolith) = analysis.regolith_setup {
+        draw_setup_figures(out, analysis, regolith, REGOLITH_PREFIX)?;
+    }
     let granular_mu: Vec<f64> = analysis
         .conditions
         .iter()
@@ -288,7 +311,7 @@ pub fn draw_figures(out: &Path, analysis: &Analysis) -> Result<(), StudyError> {
         curves: curves_by(analysis, |c| match c.mode {
             Mode::Slide
                 if granular_mu.contains(&c.mu_s)
-                    && c.setup.actuators == analysis.main_setup.actuators =>
+                    && c.setup == analysis.main_setup.without_walker() =>
             {
                 Some(format!("rigid, mu_s = {}", c.mu_s))
             }

@@ -10,7 +10,8 @@
 //!   whole configuration of a run, stored in its bag;
 //! - [`sweep`]: the protocol's grid in parallel, resumable; [`analysis`], [`figures`] and
 //!   [`summary`]: the tables, figures and report of a sweep;
-//! - [`traverse`]: a course of changing slope, walked, slid or decided on the way.
+//! - [`traverse`]: a course of changing slope, walked, slid or decided on the way;
+//! - [`soil_calibration`]: the regolith's soil fitted to the DEM gravel.
 //!
 //! Errors are [`StudyError`]; a run that fails is never an error but a labelled record.
 //! The engine-free core, the simulator, the DEM, the controllers and the CoT stage are
@@ -28,6 +29,7 @@ pub mod rigid_run;
 pub mod run_config;
 pub mod run_log;
 pub mod run_record;
+pub mod soil_calibration;
 pub mod summary;
 pub mod sweep;
 pub mod traverse;

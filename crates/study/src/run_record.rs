@@ -64,9 +64,6 @@ pub struct RunConditions {
     pub gravity_mps2: f64,
     /// Seed of the run's perturbation.
     pub seed: u64,
-    /// The ground (records written before regolith existed were on the rigid ramp).
-    #[serde(default)]
-    pub terrain: TerrainKind,
 }
 
 impl RunConditions {
@@ -77,6 +74,8 @@ impl RunConditions {
             setup: RunSetup {
                 walker,
                 actuators: scenario.actuators(),
+                terrain: scenario.terrain(),
+                soil: (scenario.terrain() == TerrainKind::Regolith).then(|| scenario.soil()),
             },
             slope_deg: scenario.config().slope_deg,
             speed_mps,
@@ -84,7 +83,6 @@ impl RunConditions {
             mu_d: scenario.mu_d(),
             gravity_mps2: scenario.gravity(),
             seed: scenario.seed(),
-            terrain: scenario.terrain(),
         }
     }
 }

@@ -5,15 +5,24 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use glissade_cot::crossing::Verdict;
-use glissade_model::Mode;
+use glissade_cot::stats::ConditionStats;
+use glissade_model::{Mode, RunSetup, TerrainKind};
 
-use crate::analysis::Analysis;
+use crate::analysis::{Analysis, PairResult};
 use crate::atomic_file::write_atomically;
 use crate::error::StudyError;
-use crate::figures::{FIGURES, GRANULAR_FIGURE};
+use crate::figures::{FIGURES, GRANULAR_FIGURE, REGOLITH_PREFIX};
 use crate::sweep::RESUME_LOG;
 use crate::sweep::config::SweepConfig;
 use crate::sweep::traverse_block::traverse_section;
+
+/// `a / b` when both exist and `b` is positive.
+fn ratio_of(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(a), Some(b)) if b > 0.0 => Some(a / b),
+        _ => None,
+    }
+}
 
 fn cell(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".to_string(), |x| format!("{x:.digits$}"))
@@ -68,12 +77,12 @@ fn transition_angles(s: &mut String, analysis: &Analysis) -> Result<(), StudyErr
     combinations(s, analysis)
 }
 
-/// The transition angles of every walking setup side by side: one row per (speed, mu_s),
-/// one column per setup (walker / actuators); each cell the angles, or the verdict.
+/// The transition angles of the walking setups on the rigid ramp side by side, when the
+/// sweep compares walkers or actuators.
 fn combinations(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
     let mut setups = Vec::new();
     for p in &analysis.pairs {
-        if !setups.contains(&p.setup) {
+        if !setups.contains(&p.setup) && p.setup.terrain == TerrainKind::Rigid {
             setups.push(p.setup);
         }
     }
@@ -84,15 +93,53 @@ fn combinations(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
         s,
         "\n### How the walker and the joint losses move the answer\n\nalpha* (deg) per walker / actuators; the sliding runs of a column are on the same actuators.\n"
     )?;
+    side_by_side(s, analysis, &setups, |p| angles(&p.verdict))
+}
+
+/// The angles of a verdict, or its name.
+fn angles(verdict: &Verdict) -> String {
+    match verdict {
+        Verdict::Crossings(c) => c
+            .iter()
+            .map(|x| format!("{:.1}", x.angle_deg))
+            .collect::<Vec<_>>()
+            .join(", "),
+        other => other.label().to_string(),
+    }
+}
+
+/// The angles of a verdict with their 95 % intervals, or its name.
+fn angles_with_intervals(verdict: &Verdict) -> String {
+    match verdict {
+        Verdict::Crossings(c) => c
+            .iter()
+            .map(|x| {
+                format!(
+                    "{:.1} ({} .. {})",
+                    x.angle_deg,
+                    cell(x.ci95_low_deg, 1),
+                    cell(x.ci95_high_deg, 1)
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", "),
+        other => other.label().to_string(),
+    }
+}
+
+/// One row per (speed, mu_s) of the first setup, one column per setup, each cell `show` of
+/// that setup's pair.
+fn side_by_side(
+    s: &mut String,
+    analysis: &Analysis,
+    setups: &[RunSetup],
+    show: impl Fn(&PairResult) -> String,
+) -> Result<(), StudyError> {
     let header: Vec<String> = setups.iter().map(|x| x.label()).collect();
     writeln!(s, "| speed (m/s) | mu_s | {} |", header.join(" | "))?;
     writeln!(s, "|---|---|{}", "---|".repeat(setups.len()))?;
-    let main: Vec<_> = analysis
-        .pairs
-        .iter()
-        .filter(|p| p.setup == setups[0])
-        .collect();
-    for first in main {
+    let first_pairs = analysis.pairs.iter().filter(|p| p.setup == setups[0]);
+    for first in first_pairs {
         let cells: Vec<String> = setups
             .iter()
             .map(|setup| {
@@ -102,14 +149,7 @@ fn combinations(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
                     .find(|p| {
                         p.setup == *setup && p.speed_mps == first.speed_mps && p.mu_s == first.mu_s
                     })
-                    .map_or("-".to_string(), |p| match &p.verdict {
-                        Verdict::Crossings(c) => c
-                            .iter()
-                            .map(|x| format!("{:.1}", x.angle_deg))
-                            .collect::<Vec<_>>()
-                            .join(", "),
-                        other => other.label().to_string(),
-                    })
+                    .map_or("-".to_string(), &show)
             })
             .collect();
         writeln!(
@@ -119,6 +159,70 @@ fn combinations(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
             first.mu_s,
             cells.join(" | ")
         )?;
+    }
+    Ok(())
+}
+
+/// The regolith block: its transition angles next to the rigid ramp's, the regolith / rigid
+/// CoT of every condition, and its figures.
+fn regolith_section(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
+    let Some(regolith) = analysis.regolith_setup else {
+        return Ok(());
+    };
+    let soil = regolith.soil.map_or("", |x| x.label());
+    writeln!(s, "## On {soil} regolith, next to the rigid ramp\n")?;
+    writeln!(
+        s,
+        "The main walker and the sliding gait closed loop on deformable {soil} regolith over the same ramps (README, \"Regolith\"). alpha* (deg) with its 95 % bootstrap interval.\n"
+    )?;
+    side_by_side(s, analysis, &[analysis.main_setup, regolith], |p| {
+        angles_with_intervals(&p.verdict)
+    })?;
+    writeln!(
+        s,
+        "\nMean CoT on regolith over the mean on the rigid ramp, per condition (`-`: no ok run on one of them).\n"
+    )?;
+    writeln!(
+        s,
+        "| mode | slope (deg) | speed (m/s) | mu_s | rigid CoT | regolith CoT | regolith / rigid |"
+    )?;
+    writeln!(s, "|---|---|---|---|---|---|---|")?;
+    let ground_of = |c: &ConditionStats| match c.mode {
+        Mode::Walk => c.setup == regolith,
+        _ => c.setup == regolith.without_walker(),
+    };
+    for c in analysis.conditions.iter().filter(|c| ground_of(c)) {
+        let rigid_setup = match c.mode {
+            Mode::Walk => analysis.main_setup,
+            _ => analysis.main_setup.without_walker(),
+        };
+        let rigid = analysis
+            .conditions
+            .iter()
+            .find(|r| {
+                r.mode == c.mode
+                    && r.setup == rigid_setup
+                    && r.slope_deg == c.slope_deg
+                    && r.speed_mps == c.speed_mps
+                    && r.mu_s == c.mu_s
+            })
+            .and_then(|r| r.cot_mean);
+        let ratio = ratio_of(c.cot_mean, rigid);
+        writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            c.mode,
+            c.slope_deg,
+            c.speed_mps,
+            c.mu_s,
+            cell(rigid, 4),
+            cell(c.cot_mean, 4),
+            cell(ratio, 3)
+        )?;
+    }
+    writeln!(s)?;
+    for f in FIGURES {
+        writeln!(s, "![{REGOLITH_PREFIX}{f}]({REGOLITH_PREFIX}{f}.png)\n")?;
     }
     Ok(())
 }
@@ -172,12 +276,14 @@ fn granular_comparison(s: &mut String, analysis: &Analysis) -> Result<(), StudyE
             let rigid = analysis
                 .conditions
                 .iter()
-                .find(|c| c.mode == Mode::Slide && c.slope_deg == g.slope_deg && c.mu_s == g.mu_s)
+                .find(|c| {
+                    c.mode == Mode::Slide
+                        && c.setup == analysis.main_setup.without_walker()
+                        && c.slope_deg == g.slope_deg
+                        && c.mu_s == g.mu_s
+                })
                 .and_then(|c| c.cot_mean);
-            let ratio = match (g.cot_mean, rigid) {
-                (Some(a), Some(b)) if b > 0.0 => Some(a / b),
-                _ => None,
-            };
+            let ratio = ratio_of(g.cot_mean, rigid);
             writeln!(
                 s,
                 "| {} | {} | {} | {} | {} | {} / {} |",
@@ -227,8 +333,9 @@ fn conditions(s: &mut String, analysis: &Analysis) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// Writes `summary.md` into `out`: the transition angles, the figures, the granular
-/// comparison (when the sweep has one), the conditions and the configuration.
+/// Writes `summary.md` into `out`: the transition angles, the figures, the regolith block
+/// and the granular comparison (when the sweep has them), the conditions and the
+/// configuration.
 pub fn write_summary(
     out: &Path,
     config: &SweepConfig,
@@ -246,6 +353,7 @@ pub fn write_summary(
     resumes(&mut s, out)?;
     transition_angles(&mut s, analysis)?;
     figures(&mut s)?;
+    regolith_section(&mut s, analysis)?;
     granular_comparison(&mut s, analysis)?;
     s += &traverse_section(config, out)?;
     conditions(&mut s, analysis)?;

@@ -5,7 +5,7 @@
 //! The height map lies in the ramp frame over the whole ramp, 1 cm cells. The shell is its
 //! convex hull (the collision shape of the rigid ramp's runs), with the shell-regolith
 //! interface for its shear: no adhesion, the scenario's torso friction mu_s, the soil's shear
-//! modulus. The feet are their spheres with the soil's own shear law, the pressure on them
+//! modulus (a soil calibrated with its own shell interface, `dem-gravel`, brings it instead). The feet are their spheres with the soil's own shear law, the pressure on them
 //! acting along their surface (so that a sunk foot meets the soil ahead of it). Other parts
 //! of the legs do not touch the regolith. The rigid ramp's collider stays in the world but collides
 //! with nothing, so that no rigid contact adds to the soil's.
@@ -56,11 +56,11 @@ impl RegolithGround {
             foot: Sphere {
                 radius: model.foot_radius(),
             },
-            shell_interface: Interface {
+            shell_interface: Interface::shell_of(scenario.soil()).unwrap_or(Interface {
                 cohesion: 0.0,
                 friction: scenario.mu_s(),
                 shear_modulus: soil.shear_modulus,
-            },
+            }),
             foot_interface: soil.soil_interface(),
         })
     }

@@ -1,7 +1,9 @@
 //! The sweep's configuration: plain data read from TOML (the embedded default is
 //! `configs/sweep.toml`), validated before any run starts.
 
-use glissade_model::{ActuatorPreset, RunSetup, Scenario, ScenarioConfig, WalkPreset};
+use glissade_model::{
+    ActuatorPreset, RunSetup, Scenario, ScenarioConfig, SoilPreset, TerrainKind, WalkPreset,
+};
 use serde::{Deserialize, Serialize};
 
 use super::config_checks::invalid;
@@ -82,6 +84,32 @@ impl Default for GranularBlock {
     }
 }
 
+/// The regolith block: the main walker and the sliding gait over the whole walking and
+/// sliding grids again, closed loop on deformable regolith of one soil.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegolithBlock {
+    /// Whether the sweep runs it (`glissade sweep --no-regolith` also skips it).
+    pub enabled: bool,
+    /// The soil (default `lunar`, the Apollo-derived set).
+    #[serde(default)]
+    pub soil: SoilPreset,
+    /// Repetitions per condition (seeds seed .. seed + repetitions - 1, the rigid runs'
+    /// own seeds).
+    pub repetitions: usize,
+}
+
+impl Default for RegolithBlock {
+    /// The block of a configuration written before it existed: disabled.
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            soil: SoilPreset::Lunar,
+            repetitions: 10,
+        }
+    }
+}
+
 /// The whole sweep.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -117,6 +145,9 @@ pub struct SweepConfig {
     /// The traverse of the crater wall by every policy (absent: disabled).
     #[serde(default)]
     pub traverse: TraverseBlock,
+    /// The grid again on deformable regolith (absent: disabled).
+    #[serde(default)]
+    pub regolith: RegolithBlock,
 }
 
 /// Walking with other walker presets and actuators, beside the main grid: every walker in
@@ -135,11 +166,13 @@ pub struct PresetComparison {
 }
 
 impl SweepConfig {
-    /// The walking setups of the sweep: the main one first, then the comparison's others.
+    /// The walking setups of the sweep: the main one first, then the comparison's others on
+    /// the rigid ramp, then the main one on regolith.
     pub fn walk_setups(&self) -> Vec<RunSetup> {
         let main = RunSetup {
             walker: Some(self.walker),
             actuators: self.actuators,
+            ..RunSetup::default()
         };
         let mut setups = vec![main];
         if self.presets.enabled {
@@ -148,6 +181,7 @@ impl SweepConfig {
                     let setup = RunSetup {
                         walker: Some(walker),
                         actuators,
+                        ..RunSetup::default()
                     };
                     if !setups.contains(&setup) {
                         setups.push(setup);
@@ -155,22 +189,41 @@ impl SweepConfig {
                 }
             }
         }
+        if let Some(regolith) = self.regolith_setup() {
+            setups.push(regolith);
+        }
         setups
     }
 
-    /// The sliding setups of the sweep (one per actuator preset), the main one first.
+    /// The main walking setup on the regolith block's soil, when the block is enabled.
+    pub fn regolith_setup(&self) -> Option<RunSetup> {
+        self.regolith.enabled.then_some(RunSetup {
+            walker: Some(self.walker),
+            actuators: self.actuators,
+            terrain: TerrainKind::Regolith,
+            soil: Some(self.regolith.soil),
+        })
+    }
+
+    /// The sliding setups of the sweep (one per actuator preset and ground), the main one
+    /// first.
     pub fn slide_setups(&self) -> Vec<RunSetup> {
         let mut setups: Vec<RunSetup> = Vec::new();
         for walk in self.walk_setups() {
-            let slide = RunSetup {
-                walker: None,
-                actuators: walk.actuators,
-            };
+            let slide = walk.without_walker();
             if !setups.contains(&slide) {
                 setups.push(slide);
             }
         }
         setups
+    }
+
+    /// Repetitions of every condition of `setup` (the regolith block has its own).
+    pub fn repetitions_of(&self, setup: &RunSetup) -> usize {
+        match setup.terrain {
+            TerrainKind::Rigid => self.repetitions,
+            TerrainKind::Regolith => self.regolith.repetitions,
+        }
     }
 }
 
@@ -218,7 +271,7 @@ impl SweepConfig {
     }
 
     /// A small smoke grid: two slopes, one speed, two friction values, two repetitions,
-    /// 0.5 m per run.
+    /// 0.5 m per run; without the granular and regolith blocks.
     pub fn quick() -> Self {
         let mut c = Self::default_protocol();
         c.repetitions = 2;
@@ -231,6 +284,8 @@ impl SweepConfig {
         c.comparison.mu_s = vec![0.4, 0.8];
         c.comparison.bootstrap_replicates = 200;
         c.granular.enabled = false;
+        c.regolith.enabled = false;
+        c.regolith.repetitions = c.repetitions;
         c
     }
 
@@ -281,6 +336,15 @@ impl SweepConfig {
         if self.traverse.enabled {
             self.traverse.validate()?;
         }
+        if self.regolith.enabled
+            && (self.regolith.repetitions == 0 || self.regolith.repetitions > 1000)
+        {
+            return invalid(
+                "regolith.repetitions",
+                self.regolith.repetitions.to_string(),
+                "1 to 1000",
+            );
+        }
         if self.presets.enabled
             && (self.presets.walkers.is_empty() || self.presets.actuators.is_empty())
         {
@@ -317,6 +381,13 @@ mod tests {
         );
         let g = &c.granular;
         assert!(g.enabled);
+        // The regolith block walks and slides the same grid on lunar soil.
+        assert!(c.regolith.enabled && c.regolith.soil == SoilPreset::Lunar);
+        let rigid_runs = (240 + 400) / c.repetitions;
+        assert_eq!(
+            super::super::plan::plan(&c).len(),
+            rigid_runs * (c.repetitions + c.regolith.repetitions) + 20
+        );
         assert_eq!(g.slopes_deg.len() * g.mu_s.len() * g.repetitions, 20);
         assert_eq!(
             SweepConfig::from_toml(&c.to_toml().expect("toml")).expect("round trip"),
@@ -346,6 +417,12 @@ mod tests {
             .replace("particle_diameter = 0.02", "particle_diameter = 0.5");
         let err = SweepConfig::from_toml(&coarse).expect_err("granular bed");
         assert!(err.to_string().contains("particle_diameter"), "{err}");
+        let no_reps = SweepConfig::default_text().replace(
+            "soil = \"lunar\"\nrepetitions = 10",
+            "soil = \"lunar\"\nrepetitions = 0",
+        );
+        let err = SweepConfig::from_toml(&no_reps).expect_err("no regolith repetitions");
+        assert!(err.to_string().contains("regolith.repetitions"), "{err}");
         let steep = SweepConfig::default_text().replacen("30.0, 35.0]", "30.0, 65.0]", 1);
         let err = SweepConfig::from_toml(&steep).expect_err("out of range");
         assert!(err.to_string().contains("walk.slopes_deg"), "{err}");

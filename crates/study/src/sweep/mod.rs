@@ -354,6 +354,8 @@ fn execute(
         },
         // Room for the settle phase, the window and the timeout's worth of slow progress.
         ramp_length_m: (config.distance_m + 4.0).max(6.0),
+        terrain: run.setup.terrain,
+        soil: run.setup.soil.unwrap_or_default(),
         ..ScenarioConfig::default()
     })?;
     let params =

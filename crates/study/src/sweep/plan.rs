@@ -1,7 +1,7 @@
 //! The sweep's plan: every run of a configuration, in a fixed order, each with a stable
 //! identifier that is also its record's file name.
 
-use glissade_model::{Mode, RunSetup};
+use glissade_model::{Mode, RunSetup, TerrainKind};
 
 use super::config::SweepConfig;
 
@@ -30,19 +30,30 @@ pub struct PlannedRun {
 }
 
 /// The part of a run's identifier that names a setup other than the main one
-/// (`efficient-ideal-`, `ideal-`); empty for the main setup, whose runs keep the plain names.
+/// (`efficient-ideal-`, `ideal-`, `regolith-`); empty for the main setup, whose runs keep
+/// the plain names.
 fn setup_tag(setup: &RunSetup, main: &RunSetup) -> String {
-    if setup == main {
-        return String::new();
+    let on_rigid = RunSetup {
+        terrain: TerrainKind::Rigid,
+        soil: None,
+        ..*setup
+    };
+    let mut tag = if on_rigid == *main {
+        String::new()
+    } else {
+        match setup.walker {
+            Some(w) => format!("{}-{}-", w.label(), setup.actuators.label()),
+            None => format!("{}-", setup.actuators.label()),
+        }
+    };
+    if setup.terrain != TerrainKind::Rigid {
+        tag.insert_str(0, &format!("{}-", setup.terrain.label()));
     }
-    match setup.walker {
-        Some(w) => format!("{}-{}-", w.label(), setup.actuators.label()),
-        None => format!("{}-", setup.actuators.label()),
-    }
+    tag
 }
 
-/// Every run of `config`: walking (each setup), sliding (each actuator preset), then the
-/// granular replays (the main setup).
+/// Every run of `config`: walking (each setup), sliding (each actuator preset and ground),
+/// then the granular replays (the main setup).
 ///
 /// Long on purpose: the plan's blocks (walking, sliding, granular) in their fixed order.
 pub fn plan(config: &SweepConfig) -> Vec<PlannedRun> {
@@ -75,7 +86,7 @@ pub fn plan(config: &SweepConfig) -> Vec<PlannedRun> {
                     Mode::Walk,
                     *setup,
                     (slope, speed, WALK_MU_S),
-                    config.repetitions,
+                    config.repetitions_of(setup),
                     &|r| format!("walk-{tag}a{slope:04.1}-v{speed:.2}-r{r:02}"),
                 );
             }
@@ -90,7 +101,7 @@ pub fn plan(config: &SweepConfig) -> Vec<PlannedRun> {
                     Mode::Slide,
                     *setup,
                     (slope, slide_speed, mu),
-                    config.repetitions,
+                    config.repetitions_of(setup),
                     &|r| format!("slide-{tag}a{slope:04.1}-mu{mu:.2}-r{r:02}"),
                 );
             }

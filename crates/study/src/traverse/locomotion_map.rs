@@ -3,7 +3,7 @@
 //! bilinearly on its grid (clamped at its edges: the map never extrapolates).
 //!
 //! Rows used: `walk` with the `reference` walker and `identified` actuators (the defaults),
-//! `slide` with `identified` actuators; rows without a successful run are left out, and
+//! `slide` with `identified` actuators, both on the rigid ramp; rows without a successful run are left out, and
 //! every cell of the grid must be present. The map shipped with the binary is
 //! `assets/locomotion_map.csv`, the `conditions.csv` of the default sweep.
 
@@ -150,6 +150,12 @@ impl LocomotionMap {
         let mode = text("mode")?;
         let walker = text("walker")?;
         let actuators = text("actuators")?;
+        // Tables written before regolith existed have no terrain column: all rigid.
+        let terrain = if frame.column("terrain").is_ok() {
+            text("terrain")?
+        } else {
+            vec!["rigid".to_string(); mode.len()]
+        };
         let slope = float_column(frame, "slope_deg")?;
         let speed = float_column(frame, "speed_mps")?;
         let mu = float_column(frame, "mu_s")?;
@@ -158,7 +164,11 @@ impl LocomotionMap {
         let mut walk = Vec::new();
         let mut slide = Vec::new();
         for k in 0..mode.len() {
-            if n_ok[k] < 1.0 || !cot[k].is_finite() || actuators[k] != "identified" {
+            if n_ok[k] < 1.0
+                || !cot[k].is_finite()
+                || actuators[k] != "identified"
+                || terrain[k] != "rigid"
+            {
                 continue;
             }
             match (mode[k].as_str(), walker[k].as_str()) {
