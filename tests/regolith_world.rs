@@ -1,11 +1,12 @@
 //! The regolith under the robot in the rapier world (`terrain = "regolith"`): lying on its
 //! belly the shell carries the weight at rest and leaves its print; the walker trots on
-//! level regolith with its feet sunk; the slider covers its 2 m down 20 degrees, closed loop.
+//! level regolith with its feet sunk; the slider covers its 2 m down 20 degrees, closed loop;
+//! on the soil fitted to the DEM gravel the belly slides on the fitted interface.
 
 mod common;
 
 use common::{folded_joints, run_holding, scenario};
-use glissade::model::{Mode, RobotModel, StartState, TerrainKind};
+use glissade::model::{Mode, RobotModel, SoilPreset, StartState, TerrainKind};
 use glissade::sim::World;
 use glissade::study::rigid_run::run_mode;
 use glissade::study::run_config::ControllerParams;
@@ -111,5 +112,36 @@ fn the_walker_walks_down_twenty_degrees_of_regolith_and_the_slider_crosses_level
         RunStatus::Ok,
         "{:?}",
         slide.record.failure
+    );
+}
+
+/// On `dem-gravel` the belly's interface is the DEM's steel on gravel, fitted by the
+/// bevameter: the run's torso friction does not act (two friction values, one run to the
+/// last bit), while on the lunar soil, whose shell interface is the run's mu_s, it does.
+#[test]
+fn on_dem_gravel_the_belly_slides_on_the_fitted_interface_not_on_the_runs_friction() {
+    let model = RobotModel::aliengo().expect("model");
+    let params = ControllerParams::default();
+    let slide = |soil: SoilPreset, mu_s: f64| {
+        let s = scenario(|c| {
+            c.terrain = TerrainKind::Regolith;
+            c.soil = soil;
+            c.slope_deg = 20.0;
+            c.mu_s = mu_s;
+        });
+        let run = run_mode(&model, &s, &params, Mode::Slide).expect("run");
+        assert_eq!(run.record.status, RunStatus::Ok, "{:?}", run.record.failure);
+        run.record.cot.expect("ok")
+    };
+    let gravel = (
+        slide(SoilPreset::DemGravel, 0.4),
+        slide(SoilPreset::DemGravel, 0.8),
+    );
+    let lunar = (slide(SoilPreset::Lunar, 0.4), slide(SoilPreset::Lunar, 0.8));
+    println!("sliding down 20 degrees, mu_s 0.4 / 0.8: dem-gravel CoT {gravel:?}, lunar {lunar:?}");
+    assert_eq!(gravel.0.to_bits(), gravel.1.to_bits());
+    assert!(
+        lunar.1 > lunar.0,
+        "more torso friction costs the slider on lunar soil"
     );
 }

@@ -1,5 +1,6 @@
-//! Lying down and standing up as real manoeuvres, closed loop on the rigid ramp: walk, lie
-//! down onto the belly, slide, stand up, walk again, at 0, 15 and 30 degrees, with no fall,
+//! Lying down and standing up as real manoeuvres, closed loop on the rigid ramp (and on
+//! lunar regolith at 15 degrees): walk, lie down onto the belly, slide, stand up, walk
+//! again, at 0, 15 and 30 degrees, with no fall,
 //! and the energy of each transition counted from the joints (a stand-up must pay at least
 //! the potential energy it gives the robot).
 
@@ -13,7 +14,7 @@ use glissade::control::switch::LocomotionMode;
 use glissade::control::transition::TransitionParams;
 use glissade::control::walk::WalkParams;
 use glissade::cot::energy::joint_energy;
-use glissade::model::{NUM_JOINTS, RobotModel, StartState};
+use glissade::model::{NUM_JOINTS, RobotModel, StartState, TerrainKind};
 use glissade::sim::World;
 use nalgebra::Vector3;
 
@@ -42,13 +43,18 @@ impl Trace {
 
 /// Walks, asks for the slide at 4 s, and for the walk again once the slide has run 3 s;
 /// stops 4 s after the walker is back.
-fn walk_slide_walk(slope_deg: f64, mu_s: f64) -> (ModeSwitch, Trace) {
+fn walk_slide_walk(slope_deg: f64, mu_s: f64, terrain: TerrainKind) -> (ModeSwitch, Trace) {
     let model = RobotModel::aliengo().expect("embedded model");
     let s = scenario(|c| {
         c.slope_deg = slope_deg;
         c.mu_s = mu_s;
-        // Long enough for a robot that cannot stop on its belly.
-        c.ramp_length_m = 40.0;
+        c.terrain = terrain;
+        // Long enough for a robot that cannot stop on its belly (on regolith, whose height
+        // map covers the ramp in 1 cm cells, what the manoeuvres need).
+        c.ramp_length_m = match terrain {
+            TerrainKind::Rigid => 40.0,
+            TerrainKind::Regolith => 12.0,
+        };
     });
     let model = model.with_actuators(s.actuators());
     let mut switch = ModeSwitch::new(
@@ -106,8 +112,8 @@ fn walk_slide_walk(slope_deg: f64, mu_s: f64) -> (ModeSwitch, Trace) {
     (switch, trace)
 }
 
-fn check(slope_deg: f64, mu_s: f64) {
-    let (switch, trace) = walk_slide_walk(slope_deg, mu_s);
+fn check(slope_deg: f64, mu_s: f64, terrain: TerrainKind) {
+    let (switch, trace) = walk_slide_walk(slope_deg, mu_s, terrain);
     let spans = switch.timeline();
     let activities: Vec<Activity> = spans.iter().map(|s| s.activity).collect();
     assert_eq!(
@@ -163,23 +169,28 @@ fn check(slope_deg: f64, mu_s: f64) {
 
 #[test]
 fn lie_down_and_stand_up_on_level_ground() {
-    check(0.0, 0.6);
+    check(0.0, 0.6, TerrainKind::Rigid);
 }
 
 #[test]
 fn lie_down_and_stand_up_at_15_degrees() {
-    check(15.0, 0.6);
+    check(15.0, 0.6, TerrainKind::Rigid);
+}
+
+#[test]
+fn lie_down_and_stand_up_on_15_degrees_of_lunar_regolith() {
+    check(15.0, 0.6, TerrainKind::Regolith);
 }
 
 #[test]
 fn lie_down_and_stand_up_at_30_degrees() {
-    check(30.0, 0.8);
+    check(30.0, 0.8, TerrainKind::Rigid);
 }
 
 #[test]
 fn a_stand_up_on_a_slope_the_belly_cannot_hold_is_labelled_and_recovered_by_the_feet() {
     // tan 30 deg = 0.58 > mu_d = 0.425: on its belly the robot cannot stop.
-    let (switch, trace) = walk_slide_walk(30.0, 0.5);
+    let (switch, trace) = walk_slide_walk(30.0, 0.5, TerrainKind::Rigid);
     let stand_up = switch
         .timeline()
         .iter()
