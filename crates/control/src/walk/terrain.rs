@@ -1,8 +1,15 @@
 //! The terrain frame the walker plans in, estimated from where its four feet stand: origin on
-//! the ground plane, z along its normal, x along the steepest descent (world x on level
-//! ground, the command direction).
+//! the ground plane, z along its normal, x along the steepest descent on a slope, and along
+//! world x (the command direction) on level ground.
 
 use nalgebra::{Rotation3, Vector3};
+
+/// Slopes below which the plane's steepest descent is noise and the walker heads along world
+/// x, and above which it heads down the slope; between the two it blends, rad (1 and 3
+/// degrees). On sunk, uneven footholds (regolith) a level plane through the feet tilts by a
+/// few hundredths of a degree in any direction: following its steepest descent sent the
+/// walker sideways off the ground.
+const HEADING_BLEND_RAD: (f64, f64) = (0.017_453_292_519_943_295, 0.052_359_877_559_829_89);
 
 /// A planar terrain estimate.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,10 +37,19 @@ impl TerrainFrame {
         let normal = normal.normalize();
         let up = Vector3::z();
         let descent = -(up - normal * up.dot(&normal));
-        let x = if descent.norm() > 1e-3 {
-            descent.normalize()
+        let along_x = (Vector3::x() - normal * normal.x).normalize();
+        let slope = normal.z.clamp(-1.0, 1.0).acos();
+        let (lo, hi) = HEADING_BLEND_RAD;
+        let w = ((slope - lo) / (hi - lo)).clamp(0.0, 1.0);
+        let blend = if w > 0.0 {
+            w * descent.normalize() + (1.0 - w) * along_x
         } else {
-            (Vector3::x() - normal * normal.x).normalize()
+            along_x
+        };
+        let x = if blend.norm() > 1e-3 {
+            blend.normalize()
+        } else {
+            along_x
         };
         let y = normal.cross(&x);
         let rotation = Rotation3::from_basis_unchecked(&[x, y, normal]);
@@ -89,5 +105,38 @@ mod tests {
         );
         let flat = TerrainFrame::from_feet(&feet.map(|f| Vector3::new(f.x, f.y, 0.03)), 0.03);
         assert!((flat.rotation * Vector3::x() - Vector3::x()).norm() < 1e-9);
+    }
+
+    #[test]
+    fn on_nearly_level_ground_the_heading_stays_along_x() {
+        // Level ground whose plane tilts 0.1 degrees across (the right feet sunk 0.5 mm
+        // deeper, as on regolith): the steepest descent points sideways, the heading must not.
+        let tilt = 0.1f64.to_radians();
+        let normal = Vector3::new(0.0, -tilt.sin(), tilt.cos());
+        let t = TerrainFrame::from_plane(&Vector3::zeros(), &normal);
+        let heading = t.rotation * Vector3::x();
+        assert!(heading.x > 0.999_99, "{heading:?}");
+        assert!(heading.dot(&normal).abs() < 1e-12, "in the plane");
+        // A 5 degree ramp descending across: its descent, fully.
+        let slope = 5f64.to_radians();
+        let across = Vector3::new(0.0, -slope.sin(), slope.cos());
+        let t = TerrainFrame::from_plane(&Vector3::zeros(), &across);
+        assert!(
+            (t.rotation * Vector3::x() - Vector3::new(0.0, -slope.cos(), -slope.sin())).norm()
+                < 1e-12
+        );
+        // Between 1 and 3 degrees the heading turns continuously from x to the descent.
+        let mut last = Vector3::x();
+        for k in 0..=40 {
+            let a = (0.5 + 0.075 * k as f64).to_radians();
+            let n = Vector3::new(0.0, -a.sin(), a.cos());
+            let h = TerrainFrame::from_plane(&Vector3::zeros(), &n).rotation * Vector3::x();
+            assert!(
+                (h - last).norm() < 0.1,
+                "a jump at {} degrees",
+                a.to_degrees()
+            );
+            last = h;
+        }
     }
 }
