@@ -89,7 +89,9 @@ pub struct Calibration {
 fn unfit(what: &str) -> StudyError {
     StudyError::Output {
         what: "soil calibration".into(),
-        message: format!("the {what} curve could not be fitted (too few loaded samples)"),
+        message: format!(
+            "the {what} curve could not be fitted (too few loaded samples, or a shear curve that never reaches 95 % of its strength)"
+        ),
     }
 }
 
