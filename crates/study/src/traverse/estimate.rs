@@ -1,7 +1,9 @@
 //! What the robot knows of the ground from its own senses, for the decision: the slope
-//! (from the walker's feet plane while walking; on the belly, from the direction of motion
-//! once it slides faster than 10 cm/s; held during manoeuvres; low-passed over 0.5 s), the speed (odometry), and the torso friction, from the slide's own deceleration against the slope, or a stated prior until
-//! the robot has slid.
+//! (from the walker's feet plane while walking, low-passed over 0.5 s; on the belly, from
+//! the direction of the trunk's displacement over the last thrust cycle once it slides
+//! faster than 10 cm/s on average; held during manoeuvres), the speed (odometry), and the
+//! torso friction, from the slide's own deceleration against the slope, or a stated prior
+//! until the robot has slid.
 //!
 //! The friction estimate is a force balance on the whole sliding robot, along and across
 //! the slope, over windows of two thrust cycles (1.33 s at the gait's 1.5 Hz) while the
@@ -28,6 +30,7 @@ use glissade_model::composite::composite_body;
 use glissade_model::scenario::DEFAULT_MU_D_RATIO;
 use glissade_model::{Observation, RobotModel};
 use nalgebra::Vector3;
+use std::collections::VecDeque;
 
 /// Above this speed on the belly the slope is read from the direction of motion, m/s.
 const MOTION_SLOPE_SPEED_MPS: f64 = 0.1;
@@ -35,8 +38,8 @@ const MOTION_SLOPE_SPEED_MPS: f64 = 0.1;
 const MIN_FRICTION_WINDOWS: usize = 3;
 /// The slide counts for the friction estimate above this speed, m/s.
 const SLIDING_SPEED_MPS: f64 = 0.05;
-/// Time constant of the slope estimate's low-pass filter, s (the thrust gait rocks the
-/// trunk, the trot rocks the feet plane).
+/// Time constant of the walking slope estimate's low-pass filter, s (the trot rocks the
+/// feet plane; on the belly the thrust cycle's displacement is the average).
 const SLOPE_FILTER_S: f64 = 0.5;
 
 /// The estimates at one decision.
@@ -75,6 +78,8 @@ pub struct Estimator {
     window: Option<Window>,
     /// Filtered slope (rad) and when it was last updated.
     slope: Option<(f64, f64)>,
+    /// The trunk's positions on the belly over the last thrust cycle (time, position).
+    trail: VecDeque<(f64, Vector3<f64>)>,
     /// The friction windows' mu_d, in order.
     mu_d_windows: Vec<f64>,
 }
@@ -90,6 +95,7 @@ impl Estimator {
             window_s,
             window: None,
             slope: None,
+            trail: VecDeque::new(),
             mu_d_windows: Vec::new(),
         }
     }
@@ -124,21 +130,41 @@ impl Estimator {
     pub fn update(&mut self, obs: &Observation, slope_rad: f64, activity: Activity) -> Estimates {
         let sliding = activity == Activity::Slide;
         // What measures the slope now: the walker's feet plane; on the belly, the direction
-        // of motion (a slide moves along the surface: its velocity's angle below the
-        // horizontal), once faster than 10 cm/s (slower, the settle's wobble points anywhere). The trunk's attitude on the belly does not:
+        // of the trunk's motion over the last thrust cycle (a slide moves along the surface:
+        // its displacement's angle below the horizontal), once faster than 10 cm/s on
+        // average (slower, the settle's wobble points anywhere). The trunk's attitude on the belly does not:
         // the pressing front feet lift its nose (on the 25 degree wall it read 17 to 22
         // degrees); it serves only when nothing else has measured yet. During a manoeuvre,
         // and on a slide too slow to show its direction, the estimate holds.
-        let v = obs.base.linear_velocity;
-        let measured = match activity {
-            Activity::Walk => Some(slope_rad),
-            Activity::Slide if v.norm() > MOTION_SLOPE_SPEED_MPS => {
-                Some((-v.z).atan2(v.x.hypot(v.y)))
+        let cycle = 0.5 * self.window_s;
+        if sliding {
+            self.trail.push_back((obs.time, obs.base.position));
+            while self.trail.len() > 2 && obs.time - self.trail[1].0 >= cycle {
+                self.trail.pop_front();
+            }
+        } else {
+            self.trail.clear();
+        }
+        // The trunk's displacement over one whole thrust cycle: the gait's rocking (the
+        // pressing front feet lift the nose and drop it again) cancels from it, where the
+        // instantaneous velocity of a slow slide driven by the front feet read 13 to 16
+        // degrees on a 27 degree wall, and the adaptive policy stood up on it.
+        let moved = match (self.trail.front(), self.trail.back()) {
+            (Some(&(t0, p0)), Some(&(t1, p1))) if t1 - t0 >= cycle => Some(p1 - p0),
+            _ => None,
+        };
+        let measured = match (activity, moved) {
+            (Activity::Walk, _) => Some(slope_rad),
+            (Activity::Slide, Some(d)) if d.x.hypot(d.y) > MOTION_SLOPE_SPEED_MPS * cycle => {
+                Some((-d.z).atan2(d.x.hypot(d.y)))
             }
             _ if self.slope.is_none() => Some(slope_rad),
             _ => None,
         };
         let slope_rad = match (self.slope, measured) {
+            // On the belly the thrust cycle's displacement is already an average: filtering
+            // it again would only add lag.
+            (Some(_), Some(m)) if sliding => m,
             (Some((filtered, t)), Some(m)) => {
                 let blend = ((obs.time - t) / SLOPE_FILTER_S).clamp(0.0, 1.0);
                 filtered + blend * (m - filtered)
