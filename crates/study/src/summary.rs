@@ -173,7 +173,7 @@ fn regolith_section(s: &mut String, analysis: &Analysis) -> Result<(), StudyErro
     writeln!(s, "## On {soil} regolith, next to the rigid ramp\n")?;
     writeln!(
         s,
-        "The main walker and the sliding gait closed loop on deformable {soil} regolith over the same ramps (README, \"Regolith\"). alpha* (deg) with its 95 % bootstrap interval.\n"
+        "The main walker and the sliding gait closed loop on deformable {soil} regolith over the same ramps (README, \"Deformable regolith\"). alpha* (deg) with its 95 % bootstrap interval.\n"
     )?;
     side_by_side(s, analysis, &[analysis.main_setup, regolith], |p| {
         angles_with_intervals(&p.verdict)
