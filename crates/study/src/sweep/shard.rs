@@ -14,7 +14,7 @@ use super::config::SweepConfig;
 use super::plan::PlannedRun;
 use crate::atomic_file::write_atomically;
 use crate::error::StudyError;
-use glissade_model::Mode;
+use glissade_model::{Mode, TerrainKind};
 
 /// One shard of N: `index` in `1..=count` (Slurm's array task ids start at 1 in the
 /// project's scripts; `--shard 1/3` is the first of three).
@@ -70,16 +70,23 @@ pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
     // A granular replay: about 25 wall seconds per simulated second with 7000 particles
     // moving (the 20 mm default bed), and the rigid run it replays.
     const REPLAY_S_PER_S: f64 = 25.0;
+    const REGOLITH_FACTOR: f64 = 1.15;
     let window = config.distance_m / run.speed_mps.max(1e-3);
     // The rigid sliding run (a replay re-simulates its own first).
     let rigid_slide =
         (SLIDE_LEAD_IN_S + window) * SLIDE_S_PER_S_PER_SUBSTEP * config.slide.substeps as f64;
+    // A run on regolith: the soil's forces on top of the rigid run's step (the regolith
+    // block costs 1.15 times the rigid grid it repeats, BENCHMARKS.md).
+    let ground = match run.setup.terrain {
+        TerrainKind::Rigid => 1.0,
+        TerrainKind::Regolith => REGOLITH_FACTOR,
+    };
     match run.mode {
         Mode::Walk => {
             let substep_factor = 0.4 + 0.6 * config.walk.substeps as f64;
-            (WALK_LEAD_IN_S + window) * WALK_S_PER_S * substep_factor
+            (WALK_LEAD_IN_S + window) * WALK_S_PER_S * substep_factor * ground
         }
-        Mode::Slide => rigid_slide,
+        Mode::Slide => rigid_slide * ground,
         Mode::SlideGranular => {
             // Moving particles scale with the robot's footprint over the particle's area.
             let d = config.granular.bed.particle_diameter;
