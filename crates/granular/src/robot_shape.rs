@@ -239,17 +239,7 @@ pub fn robot_bodies(model: &RobotModel) -> Result<Vec<RobotBody>, ShapeError> {
     if vertices.len() < 4 {
         return Err(ShapeError("belly shell hull is degenerate".into()));
     }
-    let centroid = vertices.iter().sum::<Vector3<f64>>() / vertices.len() as f64;
-    let faces = triangles
-        .iter()
-        .filter_map(|t| {
-            let [a, b, c] = t.map(|k| vertices[k as usize]);
-            let n = (b - a).cross(&(c - a)).try_normalize(1e-14)?;
-            // Outward: the centroid lies inside.
-            let n = if n.dot(&(centroid - a)) > 0.0 { -n } else { n };
-            Some((n, n.dot(&a)))
-        })
-        .collect();
+    let faces = glissade_model::hull::outward_face_planes(&vertices, &triangles);
     bodies.push(RobotBody {
         name: "belly_shell".into(),
         part: TRUNK_PART,

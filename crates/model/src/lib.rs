@@ -9,7 +9,8 @@
 //! - [`Scenario`]: the validated physical conditions of a run, and [`Mode`] its mode;
 //! - [`Observation`] and [`JointTorques`]: what a controller reads and what it returns;
 //! - [`Ramp`] and [`StartState`]: the ramp's geometry and the pose a run starts from;
-//! - [`Course`]: a downhill profile of segments with rounded junctions (the traverse).
+//! - [`Course`]: a downhill profile of segments with rounded junctions (the traverse);
+//! - [`hull`]: the outward face planes of a convex hull (the belly shell's).
 //!
 //! This crate never names a physics engine: a controller that depends on it alone cannot
 //! reach the simulator.
@@ -19,6 +20,7 @@ pub mod actuators;
 pub mod composite;
 pub mod course;
 pub mod ground;
+pub mod hull;
 pub mod kinematics;
 pub mod leg;
 pub mod leg_dynamics;

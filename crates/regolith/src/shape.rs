@@ -209,17 +209,7 @@ impl ConvexHull {
         if vertices.len() < 4 {
             return None;
         }
-        let centroid = vertices.iter().sum::<Vector3<f64>>() / vertices.len() as f64;
-        let planes: Vec<(Vector3<f64>, f64)> = triangles
-            .iter()
-            .filter_map(|t| {
-                let [a, b, c] = t.map(|k| vertices[k as usize]);
-                let n = (b - a).cross(&(c - a)).try_normalize(1e-14)?;
-                // Outward: the centroid lies inside.
-                let n = if n.dot(&(centroid - a)) > 0.0 { -n } else { n };
-                Some((n, n.dot(&a)))
-            })
-            .collect();
+        let planes = glissade_model::hull::outward_face_planes(&vertices, &triangles);
         if planes.len() < 4 {
             return None;
         }
