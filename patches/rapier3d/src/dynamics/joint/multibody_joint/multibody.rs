@@ -47,26 +47,13 @@ fn concat_rb_mass_matrix(mass: Vector, inertia: Real) -> SMatrix<Real, SPATIAL_D
     result
 }
 
-#[cfg(feature = "dim3")]
-fn concat_rb_mass_matrix(
-    mass: Vector,
-    inertia: na::Matrix3<Real>,
-) -> SMatrix<Real, SPATIAL_DIM, SPATIAL_DIM> {
-    let mut result = SMatrix::<Real, SPATIAL_DIM, SPATIAL_DIM>::zeros();
-    result[(0, 0)] = mass.x;
-    result[(1, 1)] = mass.y;
-    result[(2, 2)] = mass.z;
-    result
-        .fixed_view_mut::<ANG_DIM, ANG_DIM>(DIM, DIM)
-        .copy_from(&inertia);
-    result
-}
 
 /// `m[ranges, ranges] += jᵀ · mid · j` restricted to the columns of `j` listed in `ranges`,
 /// where every other column of `j` is zero. It performs, element for element, the same
 /// floating-point operations as `m.quadform(1.0, mid, j, 1.0)` (one `gemv` of `mid` with a
 /// column of `j`, then one dot product per entry) and skips only the entries that would
 /// receive an exact zero: the result is bitwise identical to the dense product.
+#[cfg(feature = "dim2")]
 fn quadform_on_dofs(
     m: &mut DMatrix<Real>,
     mid: &SMatrix<Real, SPATIAL_DIM, SPATIAL_DIM>,
@@ -92,6 +79,7 @@ fn quadform_on_dofs(
 /// `m[ranges, ranges] += aᵀ · b` where the columns of `a` and `b` outside `ranges` are zero;
 /// bitwise identical to `m.gemm_tr(1.0, a, b, 1.0)` for the same reason as
 /// [`quadform_on_dofs`] (nalgebra's `gemm_tr` is one `gemv_tr` per column).
+#[cfg(feature = "dim2")]
 fn gemm_tr_on_dofs(
     m: &mut DMatrix<Real>,
     a: &Jacobian<Real>,
@@ -109,6 +97,47 @@ fn gemm_tr_on_dofs(
                 );
             }
         }
+    }
+}
+
+/// `out[:, c] += alpha · a · b[:, c]` for every column `c` listed in `ranges`, where the
+/// other columns of `b` are zero. `a` is a small fixed-size matrix (a cross-product matrix):
+/// for a product this small nalgebra's `gemm` is one `gemv` per column, and so is this, on
+/// the listed columns only.
+fn gemm_on_dofs<R1, C1, SO, SA, SB>(
+    out: &mut na::Matrix<Real, R1, Dyn, SO>,
+    alpha: Real,
+    a: &na::Matrix<Real, R1, C1, SA>,
+    b: &na::Matrix<Real, C1, Dyn, SB>,
+    ranges: &[core::ops::Range<usize>],
+) where
+    R1: na::Dim,
+    C1: na::Dim,
+    SO: StorageMut<Real, R1, Dyn>,
+    SA: na::Storage<Real, R1, C1>,
+    SB: na::Storage<Real, C1, Dyn>,
+    na::constraint::ShapeConstraint:
+        na::constraint::DimEq<R1, R1> + na::constraint::AreMultipliable<R1, C1, C1, na::U1>,
+{
+    for cols in ranges {
+        for col in cols.clone() {
+            out.column_mut(col).gemv(alpha, a, &b.column(col), 1.0);
+        }
+    }
+}
+
+/// `y[ranges] += jᵀ[ranges] · x`, where the columns of `j` outside `ranges` are zero (their
+/// entries of `y` would each receive an exact zero). nalgebra's `gemv_tr` computes every
+/// entry by its own dot product, so the listed entries are the same to the bit.
+fn gemv_tr_on_dofs(
+    y: &mut DVector,
+    j: &Jacobian<Real>,
+    x: &SVector<Real, SPATIAL_DIM>,
+    ranges: &[core::ops::Range<usize>],
+) {
+    for rows in ranges {
+        y.rows_mut(rows.start, rows.len())
+            .gemv_tr(1.0, &j.columns(rows.start, rows.len()), x, 1.0);
     }
 }
 
@@ -158,6 +187,10 @@ pub struct Multibody {
     /// For each link, the generalized-coordinate ranges of its ancestors' joints and its own
     /// (merged where contiguous): the only columns of its body Jacobian that can be non-zero.
     ancestor_dofs: Vec<Vec<core::ops::Range<usize>>>,
+    /// Workspace of `update_mass_matrix`: one link's body Jacobian columns on its ancestor
+    /// DoFs, with their DoF.
+    #[cfg(feature = "dim3")]
+    ancestor_columns: Vec<(usize, [Real; SPATIAL_DIM])>,
     // NOTE: the mass matrices are dimensioned based on the non-kinematic degrees of
     //       freedoms only. The `Self::augmented_mass_permutation` sequence can be used to
     //       move dofs from/to a format that matches the augmented mass.
@@ -186,6 +219,7 @@ pub struct Multibody {
     workspace: MultibodyWorkspace,
     coriolis_v: Vec<OMatrix<Real, Dim, Dyn>>,
     coriolis_w: Vec<OMatrix<Real, AngDim, Dyn>>,
+    #[cfg(feature = "dim2")]
     i_coriolis_dt: Jacobian<Real>,
 }
 impl Default for Multibody {
@@ -210,6 +244,8 @@ impl Multibody {
             accelerations: DVector::zeros(0),
             body_jacobians: Vec::new(),
             ancestor_dofs: Vec::new(),
+            #[cfg(feature = "dim3")]
+            ancestor_columns: Vec::new(),
             augmented_mass: DMatrix::zeros(0, 0),
             inv_augmented_mass: LU::new(DMatrix::zeros(0, 0)),
             acc_augmented_mass: DMatrix::zeros(0, 0),
@@ -220,6 +256,7 @@ impl Multibody {
             workspace: MultibodyWorkspace::new(),
             coriolis_v: Vec::new(),
             coriolis_w: Vec::new(),
+            #[cfg(feature = "dim2")]
             i_coriolis_dt: Jacobian::zeros(0),
             root_is_dynamic: false,
             self_contacts_enabled,
@@ -585,6 +622,10 @@ impl Multibody {
         }
 
         self.accelerations.fill(0.0);
+        if self.ancestor_dofs.len() != self.links.len() {
+            // Normally rebuilt by the forward kinematics and mass matrix before this call.
+            self.update_ancestor_dofs();
+        }
 
         // If there is significant movement, the semi-implicit coriolis term
         // occasionally cause instabilities due to the matrix being near singular.
@@ -653,20 +694,22 @@ impl Multibody {
                 rb.forces.force - rb_mass * acc.linvel,
                 rb.forces.torque - gyroscopic - rb_inertia * acc.angvel,
             );
-            self.accelerations.gemv_tr(
-                1.0,
+            // The body Jacobian is zero outside the link's ancestor DoFs: the generalized
+            // forces there would each receive an exact zero.
+            gemv_tr_on_dofs(
+                &mut self.accelerations,
                 &self.body_jacobians[i],
                 external_forces.as_vector(),
-                1.0,
+                &self.ancestor_dofs[i],
             );
 
             if check_implicit_coriolis_divergence {
                 let applied_forces = Force::new(rb.forces.force, rb.forces.torque);
-                pos_forces.gemv_tr(
-                    1.0,
+                gemv_tr_on_dofs(
+                    &mut pos_forces,
                     &self.body_jacobians[i],
                     applied_forces.as_vector(),
-                    1.0,
+                    &self.ancestor_dofs[i],
                 );
             }
         }
@@ -867,8 +910,16 @@ impl Multibody {
                     let mut link_j_v = link_j.fixed_rows_mut::<DIM>(0);
                     let parent_j_w = parent_j.fixed_rows::<ANG_DIM>(DIM);
 
+                    // The parent's Jacobian is zero outside its ancestor DoFs (a subset of
+                    // this link's): the product skips those columns, with identical results.
                     let shift_tr = vect_to_na(link.shift02).gcross_matrix_tr();
-                    link_j_v.gemm(1.0, &shift_tr, &parent_j_w, 1.0);
+                    gemm_on_dofs(
+                        &mut link_j_v,
+                        1.0,
+                        &shift_tr,
+                        &parent_j_w,
+                        &self.ancestor_dofs[i],
+                    );
                 }
             } else {
                 self.body_jacobians[i].fill(0.0);
@@ -890,7 +941,13 @@ impl Multibody {
                 let (mut link_j_v, link_j_w) =
                     link_j.rows_range_pair_mut(0..DIM, DIM..DIM + ANG_DIM);
                 let shift_tr = vect_to_na(link.shift23).gcross_matrix_tr();
-                link_j_v.gemm(1.0, &shift_tr, &link_j_w, 1.0);
+                gemm_on_dofs(
+                    &mut link_j_v.fixed_rows_mut::<DIM>(0),
+                    1.0,
+                    &shift_tr,
+                    &link_j_w.fixed_rows::<ANG_DIM>(0),
+                    &self.ancestor_dofs[i],
+                );
             }
         }
     }
@@ -921,7 +978,10 @@ impl Multibody {
             self.coriolis_v = vec![OMatrix::<Real, Dim, Dyn>::zeros(self.ndofs); self.links.len()];
             self.coriolis_w =
                 vec![OMatrix::<Real, AngDim, Dyn>::zeros(self.ndofs); self.links.len()];
-            self.i_coriolis_dt = Jacobian::zeros(self.ndofs);
+            #[cfg(feature = "dim2")]
+            {
+                self.i_coriolis_dt = Jacobian::zeros(self.ndofs);
+            }
         }
 
         let mut curr_assembly_id = 0;
@@ -952,39 +1012,23 @@ impl Multibody {
                 }
             }
 
-            #[allow(unused_mut)] // mut is needed for 3D but not for 2D.
-            let mut augmented_inertia = rb_inertia;
-
-            #[cfg(feature = "dim3")]
-            {
-                // Derivative of gyroscopic forces.
-                let gyroscopic_matrix = rb.vels.angvel.gcross_matrix() * rb_inertia
-                    - (rb_inertia * rb.vels.angvel).gcross_matrix();
-
-                augmented_inertia += gyroscopic_matrix * dt;
-            }
-
-            // TODO: optimize that (knowing the structure of the augmented inertia matrix).
-            // TODO: this could be better optimized in 2D.
-            #[allow(clippy::useless_conversion)] // Needed in 3D, no-op in 2D
-            let rb_mass_matrix_wo_gyro = concat_rb_mass_matrix(rb_mass, rb_inertia.into());
-            #[allow(clippy::useless_conversion)] // Needed in 3D, no-op in 2D
-            let rb_mass_matrix = concat_rb_mass_matrix(rb_mass, augmented_inertia.into());
             // The body Jacobian is zero outside the link's ancestor DoFs (6 + 3 of 18 for a
-            // quadruped's calf): the products skip those columns, with identical results.
+            // quadruped's calf): every product below skips those columns.
             let dofs = &self.ancestor_dofs[i];
-            quadform_on_dofs(
-                &mut self.augmented_mass,
-                &rb_mass_matrix_wo_gyro,
-                body_jacobian,
-                dofs,
-            );
-            quadform_on_dofs(
-                &mut self.acc_augmented_mass,
-                &rb_mass_matrix,
-                body_jacobian,
-                dofs,
-            );
+
+            // 2D has no gyroscopic term: the link's inertia enters both matrices alike. (3D
+            // adds it to both, with the Coriolis term, in one pass below.)
+            #[cfg(feature = "dim2")]
+            {
+                let rb_mass_matrix = concat_rb_mass_matrix(rb_mass, rb_inertia.into());
+                quadform_on_dofs(&mut self.augmented_mass, &rb_mass_matrix, body_jacobian, dofs);
+                quadform_on_dofs(
+                    &mut self.acc_augmented_mass,
+                    &rb_mass_matrix,
+                    body_jacobian,
+                    dofs,
+                );
+            }
 
             /*
              *
@@ -1015,60 +1059,25 @@ impl Multibody {
 
                 // [c1 - c0].gcross() * (JDot + JDot/u * qdot)"
                 let shift_cross_tr = vect_to_na(link.shift02).gcross_matrix_tr();
-                for r in dofs {
-                    coriolis_v.columns_mut(r.start, r.len()).gemm(
-                        1.0,
-                        &shift_cross_tr,
-                        &parent_coriolis_w.columns(r.start, r.len()),
-                        1.0,
-                    );
-                }
+                gemm_on_dofs(coriolis_v, 1.0, &shift_cross_tr, &*parent_coriolis_w, dofs);
 
                 // JDot (but the 2.0 originates from the sum of two identical terms in JDot and JDot/u * gdot)
                 let dvel_cross = vect_to_na(
                     rb.vels.angvel.gcross(link.shift02) + 2.0 * link.joint_velocity.linvel,
                 )
                 .gcross_matrix_tr();
-                for r in dofs {
-                    coriolis_v.columns_mut(r.start, r.len()).gemm(
-                        1.0,
-                        &dvel_cross,
-                        &parent_j_w.columns(r.start, r.len()),
-                        1.0,
-                    );
-                }
+                gemm_on_dofs(coriolis_v, 1.0, &dvel_cross, &parent_j_w, dofs);
 
                 // JDot/u * qdot
                 let joint_linvel_cross = vect_to_na(link.joint_velocity.linvel).gcross_matrix_tr();
-                for r in dofs {
-                    coriolis_v.columns_mut(r.start, r.len()).gemm(
-                        1.0,
-                        &joint_linvel_cross,
-                        &parent_j_w.columns(r.start, r.len()),
-                        1.0,
-                    );
-                }
+                gemm_on_dofs(coriolis_v, 1.0, &joint_linvel_cross, &parent_j_w, dofs);
                 let parent_w_shift_cross = parent_w * shift_cross_tr;
-                for r in dofs {
-                    coriolis_v.columns_mut(r.start, r.len()).gemm(
-                        1.0,
-                        &parent_w_shift_cross,
-                        &parent_j_w.columns(r.start, r.len()),
-                        1.0,
-                    );
-                }
+                gemm_on_dofs(coriolis_v, 1.0, &parent_w_shift_cross, &parent_j_w, dofs);
 
                 #[cfg(feature = "dim3")]
                 {
                     let vel_wrt_joint_w = vect_to_na(link.joint_velocity.angvel).gcross_matrix();
-                    for r in dofs {
-                        coriolis_w.columns_mut(r.start, r.len()).gemm(
-                            -1.0,
-                            &vel_wrt_joint_w,
-                            &parent_j_w.columns(r.start, r.len()),
-                            1.0,
-                        );
-                    }
+                    gemm_on_dofs(coriolis_w, -1.0, &vel_wrt_joint_w, &parent_j_w, dofs);
                 }
 
                 // JDot (but the 2.0 originates from the sum of two identical terms in JDot and JDot/u * gdot)
@@ -1104,84 +1113,122 @@ impl Multibody {
             {
                 // [c3 - c2].gcross() * (JDot + JDot/u * qdot)
                 let shift_cross_tr = vect_to_na(link.shift23).gcross_matrix_tr();
-                for r in dofs {
-                    coriolis_v.columns_mut(r.start, r.len()).gemm(
-                        1.0,
-                        &shift_cross_tr,
-                        &coriolis_w.columns(r.start, r.len()),
-                        1.0,
-                    );
-                }
+                gemm_on_dofs(coriolis_v, 1.0, &shift_cross_tr, &*coriolis_w, dofs);
 
                 // JDot
                 let dvel_cross = vect_to_na(rb.vels.angvel.gcross(link.shift23)).gcross_matrix_tr();
-                for r in dofs {
-                    coriolis_v.columns_mut(r.start, r.len()).gemm(
-                        1.0,
-                        &dvel_cross,
-                        &rb_j_w.columns(r.start, r.len()),
-                        1.0,
-                    );
-                }
+                gemm_on_dofs(coriolis_v, 1.0, &dvel_cross, &rb_j_w, dofs);
 
                 // JDot/u * qdot
                 let w_shift_cross =
                     SimdAngVector::<Real>::from(rb.vels.angvel).gcross_matrix() * shift_cross_tr;
-                for r in dofs {
-                    coriolis_v.columns_mut(r.start, r.len()).gemm(
-                        1.0,
-                        &w_shift_cross,
-                        &rb_j_w.columns(r.start, r.len()),
-                        1.0,
-                    );
-                }
+                gemm_on_dofs(coriolis_v, 1.0, &w_shift_cross, &rb_j_w, dofs);
             }
-
-            let coriolis_v = &mut self.coriolis_v[i];
-            let coriolis_w = &mut self.coriolis_w[i];
 
             /*
-             * Meld with the mass matrix.
+             * Meld with the mass matrices, column by column on the ancestor DoFs:
+             *   augmented_mass     += Jᵀ M J
+             *   acc_augmented_mass += Jᵀ M_g J + Jᵀ (dt M C)
+             * with M the link's block-diagonal spatial inertia (mass per axis, inertia
+             * tensor), M_g the same with the gyroscopic derivative added to the tensor and C
+             * the link's Coriolis matrix. The stock code formed two dense 6 x 6 quadratic
+             * forms and a product with a scratch matrix; here each column's three 6-vectors
+             * are built by fixed-size products (the zero blocks of M are skipped), then
+             * every entry takes three 6-term dot products. Each value is computed by the
+             * same operations in the same order as before (a dense `gemv` of M adds exact
+             * zeros only; nalgebra's dot of six entries sums them in sequence), so the
+             * matrices are the same to the bit.
              */
-            {
-                let mut i_coriolis_dt_v = self.i_coriolis_dt.fixed_rows_mut::<DIM>(0);
-                let rb_mass_dt = vect_to_na(rb_mass * dt);
-                for r in dofs {
-                    let mut part = i_coriolis_dt_v.columns_mut(r.start, r.len());
-                    part.copy_from(&coriolis_v.columns(r.start, r.len()));
-                    part.column_iter_mut()
-                        .for_each(|mut c| c.component_mul_assign(&rb_mass_dt));
-                }
-            }
-
-            #[cfg(feature = "dim2")]
-            {
-                let mut i_coriolis_dt_w = self.i_coriolis_dt.fixed_rows_mut::<ANG_DIM>(DIM);
-                // NOTE: this is just an axpy, but on row columns.
-                i_coriolis_dt_w.zip_apply(coriolis_w, |o, x| *o = x * dt * rb_inertia);
-            }
             #[cfg(feature = "dim3")]
             {
-                let mut i_coriolis_dt_w = self.i_coriolis_dt.fixed_rows_mut::<ANG_DIM>(DIM);
+                let gyroscopic_matrix = rb.vels.angvel.gcross_matrix() * rb_inertia
+                    - (rb_inertia * rb.vels.angvel).gcross_matrix();
+                let mut augmented_inertia = rb_inertia;
+                augmented_inertia += gyroscopic_matrix * dt;
+                let mass = vect_to_na(rb_mass);
+                let mass_dt = vect_to_na(rb_mass * dt);
                 let inertia = mat_to_na(rb_inertia);
-                for r in dofs {
-                    i_coriolis_dt_w.columns_mut(r.start, r.len()).gemm(
+                let augmented_inertia = mat_to_na(augmented_inertia);
+                let coriolis_v = &self.coriolis_v[i];
+                let coriolis_w = &self.coriolis_w[i];
+                // The link's Jacobian columns on its ancestor DoFs, gathered once.
+                self.ancestor_columns.clear();
+                for dof in dofs.iter().cloned().flatten() {
+                    let c = body_jacobian.column(dof);
+                    self.ancestor_columns
+                        .push((dof, core::array::from_fn(|k| c[k])));
+                }
+                for &(col, j_col) in &self.ancestor_columns {
+                    let j_v = na::Vector3::new(j_col[0], j_col[1], j_col[2]);
+                    let j_w = na::Vector3::new(j_col[3], j_col[4], j_col[5]);
+                    let mut m_j = SVector::<Real, SPATIAL_DIM>::zeros();
+                    let mut m_g_j = SVector::<Real, SPATIAL_DIM>::zeros();
+                    let mut m_c_dt = SVector::<Real, SPATIAL_DIM>::zeros();
+                    m_j.fixed_rows_mut::<DIM>(0).copy_from(&j_v.component_mul(&mass));
+                    m_j.fixed_rows_mut::<ANG_DIM>(DIM).gemv(1.0, &inertia, &j_w, 0.0);
+                    m_g_j.fixed_rows_mut::<DIM>(0).copy_from(&j_v.component_mul(&mass));
+                    m_g_j
+                        .fixed_rows_mut::<ANG_DIM>(DIM)
+                        .gemv(1.0, &augmented_inertia, &j_w, 0.0);
+                    m_c_dt
+                        .fixed_rows_mut::<DIM>(0)
+                        .copy_from(&coriolis_v.column(col).component_mul(&mass_dt));
+                    m_c_dt.fixed_rows_mut::<ANG_DIM>(DIM).gemv(
                         dt,
                         &inertia,
-                        &coriolis_w.columns(r.start, r.len()),
+                        &coriolis_w.column(col),
                         0.0,
                     );
+                    let (m_j, m_g_j, m_c_dt) = (m_j.data.0[0], m_g_j.data.0[0], m_c_dt.data.0[0]);
+                    let aug_col = self.augmented_mass.column_mut(col).data.into_slice_mut();
+                    let acc_col = self.acc_augmented_mass.column_mut(col).data.into_slice_mut();
+                    for (row, j_row) in &self.ancestor_columns {
+                        // nalgebra's `dot` of six entries: a plain sum in sequence from zero.
+                        let (mut d1, mut d2, mut d3): (Real, Real, Real) = (0.0, 0.0, 0.0);
+                        for k in 0..SPATIAL_DIM {
+                            d1 += j_row[k] * m_j[k];
+                            d2 += j_row[k] * m_g_j[k];
+                            d3 += j_row[k] * m_c_dt[k];
+                        }
+                        aug_col[*row] += d1;
+                        acc_col[*row] += d2;
+                        acc_col[*row] += d3;
+                    }
                 }
             }
+            #[cfg(feature = "dim2")]
+            {
+                let coriolis_v = &mut self.coriolis_v[i];
+                let coriolis_w = &mut self.coriolis_w[i];
 
-            // `i_coriolis_dt` holds this link's terms on its ancestor DoFs only (its other
-            // columns are stale): the product reads those columns alone.
-            gemm_tr_on_dofs(
-                &mut self.acc_augmented_mass,
-                rb_j,
-                &self.i_coriolis_dt,
-                &self.ancestor_dofs[i],
-            );
+                /*
+                 * Meld with the mass matrix.
+                 */
+                {
+                    let mut i_coriolis_dt_v = self.i_coriolis_dt.fixed_rows_mut::<DIM>(0);
+                    let rb_mass_dt = vect_to_na(rb_mass * dt);
+                    for r in dofs {
+                        let mut part = i_coriolis_dt_v.columns_mut(r.start, r.len());
+                        part.copy_from(&coriolis_v.columns(r.start, r.len()));
+                        part.column_iter_mut()
+                            .for_each(|mut c| c.component_mul_assign(&rb_mass_dt));
+                    }
+                }
+
+                {
+                    let mut i_coriolis_dt_w = self.i_coriolis_dt.fixed_rows_mut::<ANG_DIM>(DIM);
+                    // NOTE: this is just an axpy, but on row columns.
+                    i_coriolis_dt_w.zip_apply(coriolis_w, |o, x| *o = x * dt * rb_inertia);
+                }
+                // `i_coriolis_dt` holds this link's terms on its ancestor DoFs only (its other
+                // columns are stale): the product reads those columns alone.
+                gemm_tr_on_dofs(
+                    &mut self.acc_augmented_mass,
+                    rb_j,
+                    &self.i_coriolis_dt,
+                    &self.ancestor_dofs[i],
+                );
+            }
         }
 
         /*
@@ -1235,16 +1282,17 @@ impl Multibody {
             .rearrange_rows(&mut self.augmented_mass, true);
 
         // TODO: avoid allocation inside LU at each timestep.
-        self.acc_inv_augmented_mass = LU::new(
-            self.acc_augmented_mass
-                .view((0, 0), (effective_dim, effective_dim))
-                .into_owned(),
-        );
-        self.inv_augmented_mass = LU::new(
-            self.augmented_mass
-                .view((0, 0), (effective_dim, effective_dim))
-                .into_owned(),
-        );
+        // Without kinematic DoFs the factored block is the whole matrix: a plain clone (one
+        // copy of contiguous storage) instead of an element-wise copy of a view.
+        let effective_block = |m: &DMatrix<Real>| {
+            if effective_dim == m.nrows() {
+                m.clone()
+            } else {
+                m.view((0, 0), (effective_dim, effective_dim)).into_owned()
+            }
+        };
+        self.acc_inv_augmented_mass = LU::new(effective_block(&self.acc_augmented_mass));
+        self.inv_augmented_mass = LU::new(effective_block(&self.augmented_mass));
     }
 
     /// Per-DoF inverse joint-space inertia `diag(M⁻¹)` at the current configuration, where `M`
