@@ -1134,7 +1134,7 @@ impl Multibody {
              * the link's Coriolis matrix. The stock code formed two dense 6 x 6 quadratic
              * forms and a product with a scratch matrix; here each column's three 6-vectors
              * are built by fixed-size products (the zero blocks of M are skipped), then
-             * every entry takes three 6-term dot products. Each value is computed by the
+             * every entry takes three 6-term sums, written out. Each value is computed by the
              * same operations in the same order as before (a dense `gemv` of M adds exact
              * zeros only; nalgebra's dot of six entries sums them in sequence), so the
              * matrices are the same to the bit.
@@ -1164,9 +1164,11 @@ impl Multibody {
                     let mut m_j = SVector::<Real, SPATIAL_DIM>::zeros();
                     let mut m_g_j = SVector::<Real, SPATIAL_DIM>::zeros();
                     let mut m_c_dt = SVector::<Real, SPATIAL_DIM>::zeros();
-                    m_j.fixed_rows_mut::<DIM>(0).copy_from(&j_v.component_mul(&mass));
+                    // The linear rows are the same in both: the gyroscopic term is angular.
+                    let m_j_v = j_v.component_mul(&mass);
+                    m_j.fixed_rows_mut::<DIM>(0).copy_from(&m_j_v);
                     m_j.fixed_rows_mut::<ANG_DIM>(DIM).gemv(1.0, &inertia, &j_w, 0.0);
-                    m_g_j.fixed_rows_mut::<DIM>(0).copy_from(&j_v.component_mul(&mass));
+                    m_g_j.fixed_rows_mut::<DIM>(0).copy_from(&m_j_v);
                     m_g_j
                         .fixed_rows_mut::<ANG_DIM>(DIM)
                         .gemv(1.0, &augmented_inertia, &j_w, 0.0);
