@@ -5,7 +5,8 @@
 //! - [`plan`]: every run of a configuration, with its stable identifier;
 //! - [`shard`] and [`merge`]: one deterministic part of the plan per task of a cluster job
 //!   array, and the parts combined into one sweep folder;
-//! - [`traverse_block`]: every traverse policy on the crater wall, beside the grid.
+//! - [`traverse_block`]: every traverse policy on the crater wall, beside the grid;
+//! - `work_queue`: the order in which the workers take beds and runs.
 
 pub mod config;
 mod config_checks;
@@ -14,6 +15,7 @@ pub mod merge;
 pub mod plan;
 pub mod shard;
 pub mod traverse_block;
+mod work_queue;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -33,6 +35,7 @@ use config::SweepConfig;
 use folder_lock::FolderLock;
 use plan::{PlannedRun, plan};
 use shard::{Shard, ShardMarker};
+use work_queue::{Next, Task, WorkQueue};
 
 /// A finished run as saved: the plan's identity plus the record.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -181,20 +184,31 @@ pub fn run_sweep(
     }
     let model = RobotModel::aliengo()?;
     progress.start(pending.len());
-    prepare_beds(config, &pending, progress)?;
     let failed = AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
         .build()?;
     // Longest expected runs first, each worker taking the next from one queue: the long
-    // granular replays start at once instead of ending the sweep on one busy core.
+    // granular replays start as soon as their bed has settled, and the rigid runs fill the
+    // cores until then.
     let mut order: Vec<usize> = (0..pending.len()).collect();
     let cost: Vec<f64> = pending
         .iter()
         .map(|r| shard::expected_cost(config, r))
         .collect();
     order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]).then(a.cmp(&b)));
-    let next = AtomicUsize::new(0);
+    let beds = bed_slopes(&pending);
+    let bed_of_run = pending
+        .iter()
+        .map(|r| {
+            (r.mode == Mode::SlideGranular)
+                .then(|| beds.iter().position(|&a| a == r.slope_deg))
+                .flatten()
+        })
+        .collect();
+    let queue = WorkQueue::new(beds.len(), bed_of_run, &order);
+    let bed_results: Vec<std::sync::Mutex<Option<Result<(), StudyError>>>> =
+        beds.iter().map(|_| std::sync::Mutex::new(None)).collect();
     let results: Vec<std::sync::Mutex<Option<Result<(), StudyError>>>> = pending
         .iter()
         .map(|_| std::sync::Mutex::new(None))
@@ -214,22 +228,39 @@ pub fn run_sweep(
         progress.run_done(failures);
         Ok(())
     };
+    let store = |slot: &std::sync::Mutex<Option<Result<(), StudyError>>>, outcome| {
+        if let Ok(mut slot) = slot.lock() {
+            *slot = Some(outcome);
+        }
+    };
     pool.scope(|scope| {
         for _ in 0..options.jobs.max(1) {
             scope.spawn(|_| {
                 loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&index) = order.get(k) else {
-                        break;
-                    };
-                    let outcome = run_one(&pending[index]);
-                    if let Ok(mut slot) = results[index].lock() {
-                        *slot = Some(outcome);
+                    match queue.next() {
+                        Next::Done => break,
+                        Next::Wait => {
+                            if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                                std::thread::sleep(std::time::Duration::from_millis(2));
+                            }
+                        }
+                        Next::Task(Task::Bed(k)) => {
+                            let outcome = prepare_bed(config, beds[k], progress);
+                            if outcome.is_err() {
+                                queue.stop();
+                            }
+                            store(&bed_results[k], outcome);
+                            queue.bed_done(k);
+                        }
+                        Next::Task(Task::Run(k)) => store(&results[k], run_one(&pending[k])),
                     }
                 }
             });
         }
     });
+    for slot in bed_results {
+        slot.into_inner().ok().flatten().transpose()?;
+    }
     let results: Vec<Result<(), StudyError>> = results
         .into_iter()
         .map(|slot| {
@@ -306,34 +337,48 @@ pub fn prepare_granular_beds(
     prepare_beds(config, &plan(config), progress)
 }
 
+/// The slopes of the granular beds that `pending` runs need, in plan order.
+fn bed_slopes(pending: &[PlannedRun]) -> Vec<f64> {
+    let mut slopes: Vec<f64> = Vec::new();
+    for run in pending.iter().filter(|r| r.mode == Mode::SlideGranular) {
+        if !slopes.contains(&run.slope_deg) {
+            slopes.push(run.slope_deg);
+        }
+    }
+    slopes
+}
+
 /// Granular beds are generated once per slope, before the replays that share them.
 fn prepare_beds(
     config: &SweepConfig,
     pending: &[PlannedRun],
     progress: &dyn SweepProgress,
 ) -> Result<usize, StudyError> {
-    let mut ready: Vec<f64> = Vec::new();
-    for run in pending.iter().filter(|r| r.mode == Mode::SlideGranular) {
-        if ready.contains(&run.slope_deg) {
-            continue;
-        }
-        ready.push(run.slope_deg);
-        let spec = config
-            .granular
-            .bed
-            .bed_spec(run.slope_deg, config.gravity_mps2);
-        let what = format!("preparing the granular bed at {} deg", run.slope_deg);
-        progress.stage(&what);
-        let mut shown = 0;
-        load_or_generate(&spec, &config.granular.bed.cache_dir, &mut |fraction| {
-            let percent = (100.0 * fraction) as u32;
-            if percent > shown {
-                shown = percent;
-                progress.stage(&format!("{what}: {percent} %"));
-            }
-        })?;
+    let slopes = bed_slopes(pending);
+    for &slope in &slopes {
+        prepare_bed(config, slope, progress)?;
     }
-    Ok(ready.len())
+    Ok(slopes.len())
+}
+
+/// Loads the granular bed at `slope_deg` from the cache, or settles and caches it.
+fn prepare_bed(
+    config: &SweepConfig,
+    slope_deg: f64,
+    progress: &dyn SweepProgress,
+) -> Result<(), StudyError> {
+    let spec = config.granular.bed.bed_spec(slope_deg, config.gravity_mps2);
+    let what = format!("preparing the granular bed at {slope_deg} deg");
+    progress.stage(&what);
+    let mut shown = 0;
+    load_or_generate(&spec, &config.granular.bed.cache_dir, &mut |fraction| {
+        let percent = (100.0 * fraction) as u32;
+        if percent > shown {
+            shown = percent;
+            progress.stage(&format!("{what}: {percent} %"));
+        }
+    })?;
+    Ok(())
 }
 
 fn execute(
