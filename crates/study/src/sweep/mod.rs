@@ -240,17 +240,23 @@ pub fn run_sweep(
                     match queue.next() {
                         Next::Done => break,
                         Next::Wait => {
+                            // Run a chunk of the settling bed's parallel loops; when none is
+                            // pending (the bed is between two loops), pause briefly rather
+                            // than spin on the queue's lock.
                             if rayon::yield_now() != Some(rayon::Yield::Executed) {
                                 std::thread::sleep(std::time::Duration::from_millis(2));
                             }
                         }
                         Next::Task(Task::Bed(k)) => {
                             let outcome = prepare_bed(config, beds[k], progress);
-                            if outcome.is_err() {
-                                queue.stop();
+                            // A bed that failed is never marked ready: its replays must not
+                            // start (they would settle it again), and the stopped queue
+                            // hands out nothing more.
+                            match outcome {
+                                Ok(()) => queue.bed_done(k),
+                                Err(_) => queue.stop(),
                             }
                             store(&bed_results[k], outcome);
-                            queue.bed_done(k);
                         }
                         Next::Task(Task::Run(k)) => store(&results[k], run_one(&pending[k])),
                     }
