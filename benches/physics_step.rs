@@ -1,5 +1,6 @@
 //! Speed of one physics step: the robot standing on a 20 degree lunar ramp under a joint PD
-//! (what every walking and sliding run pays per millisecond of simulated time).
+//! (what every walking and sliding run pays per millisecond of simulated time), with the
+//! mass matrix built once per step (the default) and, for comparison, at every substep.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -28,10 +29,15 @@ fn pd_step(world: &mut World, target: &[f64; NUM_JOINTS]) {
 
 fn physics_step(c: &mut Criterion) {
     let model = RobotModel::aliengo().expect("model");
-    for substeps in [1, 2, 4] {
+    // The default (the mass matrix once per step) at 1, 2 and 4 substeps, and the mass
+    // matrix built at every substep (the stock engine's way) where that differs.
+    for (substeps, mass_matrix_every_substep) in
+        [(1, false), (2, false), (2, true), (4, false), (4, true)]
+    {
         let config = ScenarioConfig {
             slope_deg: 20.0,
             substeps,
+            mass_matrix_every_substep,
             ..ScenarioConfig::default()
         };
         let scenario = Scenario::new(config).expect("scenario");
@@ -42,7 +48,12 @@ fn physics_step(c: &mut Criterion) {
         for _ in 0..2000 {
             pd_step(&mut world, &target);
         }
-        let name = format!("physics_step_standing_20deg_{substeps}_substeps");
+        let every = if mass_matrix_every_substep {
+            "_mass_matrix_every_substep"
+        } else {
+            ""
+        };
+        let name = format!("physics_step_standing_20deg_{substeps}_substeps{every}");
         c.bench_function(&name, |b| b.iter(|| pd_step(&mut world, &target)));
     }
 }

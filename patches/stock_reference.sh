@@ -20,6 +20,16 @@ text = open(path).read()
 text = re.sub(r"\n\[patch\.crates-io\]\n(?:[^\[\n][^\n]*\n|\n)*", "\n", text)
 open(path, "w").write(text)
 PY
+# Without the patch the sim crate cannot set the patched engine's options.
+python3 - "$scratch/crates/sim/Cargo.toml" <<'PY'
+import sys
+path = sys.argv[1]
+text = open(path).read()
+feature = 'default = ["patched-rapier"]'
+if feature not in text:
+    sys.exit("no patched-rapier default feature in " + path)
+open(path, "w").write(text.replace(feature, "default = []"))
+PY
 if grep -q "patch.crates-io" "$scratch/Cargo.toml"; then
     echo "could not remove the patch section" >&2
     exit 1

@@ -23,6 +23,9 @@ fn walking_trajectory() -> Vec<[f64; NUM_JOINTS]> {
     let scenario = Scenario::new(ScenarioConfig {
         slope_deg: 20.0,
         seed: 0,
+        // The stock engine's arithmetic: the once-per-step mass matrix is an option the
+        // stock engine does not have (patches/PATCHES.md, item 3).
+        mass_matrix_every_substep: true,
         ..ScenarioConfig::default()
     })
     .expect("scenario");

@@ -42,13 +42,15 @@ mean_us() {
 }
 echo
 echo "mujoco_step_us: $mujoco_before (before), $mujoco_after (after)"
-for substeps in 1 2 4; do
-    glissade_us="$(mean_us "physics_step_standing_20deg_${substeps}_substeps")"
-    python3 - "$substeps" "$glissade_us" "$mujoco_before" "$mujoco_after" <<'PY'
+for bench in 1_substeps 2_substeps 2_substeps_mass_matrix_every_substep \
+    4_substeps 4_substeps_mass_matrix_every_substep; do
+    glissade_us="$(mean_us "physics_step_standing_20deg_${bench}")"
+    python3 - "$bench" "$glissade_us" "$mujoco_before" "$mujoco_after" <<'PY'
 import sys
-substeps, glissade, before, after = sys.argv[1], *map(float, sys.argv[2:])
+bench, glissade, before, after = sys.argv[1], *map(float, sys.argv[2:])
 mujoco = (before + after) / 2
-print(f"glissade {substeps} substep(s): {glissade:7.2f} us per step, "
+label = bench.replace("_", " ")
+print(f"glissade {label:42}: {glissade:7.2f} us per step, "
       f"{glissade / mujoco:5.2f} x MuJoCo's {mujoco:.2f} us")
 PY
 done

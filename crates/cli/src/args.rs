@@ -331,6 +331,10 @@ pub struct SweepArgs {
     /// `walk.substeps` and `slide.substeps`).
     #[arg(long)]
     pub substeps: Option<usize>,
+    /// Build the mass matrix anew at every substep instead of once per physics step
+    /// (overrides the configuration's `walk.` and `slide.mass_matrix_every_substep`).
+    #[arg(long)]
+    pub mass_matrix_every_substep: bool,
     /// Run only shard K of N of the plan (K/N, 1 <= K <= N), split by expected cost so that
     /// the shards finish together; the tables come from `glissade merge` (README, "Running
     /// on a cluster").
@@ -412,6 +416,10 @@ pub struct RunArgs {
     /// and sliding 2; README, "Physics fidelity").
     #[arg(long)]
     pub substeps: Option<usize>,
+    /// Build the mass matrix anew at every substep instead of once per physics step (README,
+    /// "Physics fidelity").
+    #[arg(long)]
+    pub mass_matrix_every_substep: bool,
     /// Walker preset (walking runs).
     #[arg(long, value_enum, default_value_t = WalkerArg::Reference)]
     pub walker: WalkerArg,

@@ -203,6 +203,10 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         config.walk.substeps = substeps;
         config.slide.substeps = substeps;
     }
+    if args.mass_matrix_every_substep {
+        config.walk.mass_matrix_every_substep = true;
+        config.slide.mass_matrix_every_substep = true;
+    }
     config.validate()?;
     if args.prepare_beds {
         let beds = prepare_granular_beds(&config, &SweepBar::new())?;
@@ -354,6 +358,7 @@ fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
         substeps: args
             .substeps
             .unwrap_or_else(|| Mode::from(args.mode).default_substeps()),
+        mass_matrix_every_substep: args.mass_matrix_every_substep,
         terrain: args.terrain.into(),
         soil: args.soil.into(),
         ..ScenarioConfig::default()

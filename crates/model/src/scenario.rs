@@ -38,6 +38,10 @@ pub struct ScenarioConfig {
     pub time_step_s: f64,
     /// Solver substeps per physics step (default 2). See README for the measured effect.
     pub substeps: usize,
+    /// Whether the multibody's mass matrix is built anew at every substep (default false:
+    /// built once per physics step and reused by its later substeps, as rapier already reuses
+    /// the constraint rows; README, "Physics fidelity"). Without effect at 1 substep.
+    pub mass_matrix_every_substep: bool,
     /// Seed of every random draw of the run.
     pub seed: u64,
     /// Joint actuators (default `identified`: the robot description's armature, damping and
@@ -61,6 +65,7 @@ impl Default for ScenarioConfig {
             slip_threshold_mps: 1e-3,
             time_step_s: 1e-3,
             substeps: 2,
+            mass_matrix_every_substep: false,
             seed: 0,
             actuators: ActuatorPreset::Identified,
             terrain: TerrainKind::Rigid,

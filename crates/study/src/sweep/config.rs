@@ -24,6 +24,10 @@ pub struct WalkGrid {
     /// existed ran with 2).
     #[serde(default = "substeps_before_the_key")]
     pub substeps: usize,
+    /// Whether the mass matrix is built anew at every substep rather than once per step
+    /// (configurations written before the key existed ran with `true`).
+    #[serde(default = "mass_matrix_every_substep_before_the_key")]
+    pub mass_matrix_every_substep: bool,
 }
 
 /// The sliding block of the grid.
@@ -40,6 +44,10 @@ pub struct SlideGrid {
     /// existed ran with 2).
     #[serde(default = "substeps_before_the_key")]
     pub substeps: usize,
+    /// Whether the mass matrix is built anew at every substep rather than once per step
+    /// (configurations written before the key existed ran with `true`).
+    #[serde(default = "mass_matrix_every_substep_before_the_key")]
+    pub mass_matrix_every_substep: bool,
 }
 
 /// Which (speed, mu_s) pairs are compared.
@@ -232,6 +240,11 @@ fn substeps_before_the_key() -> usize {
     2
 }
 
+/// What a configuration without a `mass_matrix_every_substep` key ran with.
+fn mass_matrix_every_substep_before_the_key() -> bool {
+    true
+}
+
 /// What a configuration without an `actuators` key ran with.
 fn ideal_actuators() -> ActuatorPreset {
     ActuatorPreset::Ideal
@@ -393,6 +406,16 @@ mod tests {
             SweepConfig::from_toml(&c.to_toml().expect("toml")).expect("round trip"),
             c
         );
+        // The default builds the mass matrix once per step; a configuration written before
+        // the key existed ran, and reads, with the engine's every-substep matrix.
+        assert!(!c.slide.mass_matrix_every_substep && !c.walk.mass_matrix_every_substep);
+        let before_the_key: String = SweepConfig::default_text()
+            .lines()
+            .filter(|line| !line.starts_with("mass_matrix_every_substep"))
+            .map(|line| format!("{line}\n"))
+            .collect();
+        let old = SweepConfig::from_toml(&before_the_key).expect("config without the key");
+        assert!(old.slide.mass_matrix_every_substep && old.walk.mass_matrix_every_substep);
         // A configuration written before the granular block existed still reads, without it.
         let old = c.to_toml().expect("toml");
         let old = &old[..old.find("[granular]").expect("granular table")];

@@ -403,6 +403,10 @@ fn execute(
             Mode::Walk => config.walk.substeps,
             Mode::Slide | Mode::SlideGranular => config.slide.substeps,
         },
+        mass_matrix_every_substep: match run.mode {
+            Mode::Walk => config.walk.mass_matrix_every_substep,
+            Mode::Slide | Mode::SlideGranular => config.slide.mass_matrix_every_substep,
+        },
         // Room for the settle phase, the window and the timeout's worth of slow progress.
         ramp_length_m: (config.distance_m + 4.0).max(6.0),
         terrain: run.setup.terrain,

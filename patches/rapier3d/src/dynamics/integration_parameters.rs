@@ -287,6 +287,17 @@ pub struct IntegrationParameters {
     /// - `8-12`: Use for demanding scenarios (stacks of objects, complex machinery)
     /// - `1-2`: Use if performance is critical and accuracy can be sacrificed
     pub num_solver_iterations: usize,
+    /// Whether a multibody's mass matrix is built anew at every solver iteration (substep)
+    /// (default: `true`).
+    ///
+    /// With `false`, the joint-space mass matrix of each multibody, its factorisation and its
+    /// semi-implicit Coriolis and gyroscopic terms are built once per step, at the first
+    /// substep, and reused by the later substeps, as the constraint rows (whose weighted
+    /// Jacobians already use the first substep's factorisation) are. The generalized
+    /// accelerations are still computed at every substep from its own velocities. This
+    /// saves one mass matrix and two factorisations per extra substep; the results are no
+    /// longer those of `true`, and the difference shrinks with `dt`.
+    pub multibody_mass_matrix_every_substep: bool,
     /// Number of internal Project Gauss Seidel (PGS) iterations run at each solver iteration (default: `1`).
     pub num_internal_pgs_iterations: usize,
     /// The number of stabilization iterations run at each solver iterations (default: `1`).
@@ -414,6 +425,7 @@ impl Default for IntegrationParameters {
             num_internal_pgs_iterations: 1,
             num_internal_stabilization_iterations: 1,
             num_solver_iterations: 4,
+            multibody_mass_matrix_every_substep: true,
             normalized_allowed_linear_error: 0.005,
             normalized_max_corrective_velocity: 3.0,
             // Four times the linear slop. A larger speculative
