@@ -393,20 +393,22 @@ fn execute(
     run: &PlannedRun,
     options: &SweepOptions,
 ) -> Result<SavedRun, StudyError> {
+    // The engine's fidelity is the run's grid's.
+    let (substeps, mass_matrix_every_substep) = match run.mode {
+        Mode::Walk => (config.walk.substeps, config.walk.mass_matrix_every_substep),
+        Mode::Slide | Mode::SlideGranular => (
+            config.slide.substeps,
+            config.slide.mass_matrix_every_substep,
+        ),
+    };
     let scenario = Scenario::new(ScenarioConfig {
         slope_deg: run.slope_deg,
         gravity_mps2: config.gravity_mps2,
         mu_s: run.mu_s,
         seed: run.seed,
         actuators: run.setup.actuators,
-        substeps: match run.mode {
-            Mode::Walk => config.walk.substeps,
-            Mode::Slide | Mode::SlideGranular => config.slide.substeps,
-        },
-        mass_matrix_every_substep: match run.mode {
-            Mode::Walk => config.walk.mass_matrix_every_substep,
-            Mode::Slide | Mode::SlideGranular => config.slide.mass_matrix_every_substep,
-        },
+        substeps,
+        mass_matrix_every_substep,
         // Room for the settle phase, the window and the timeout's worth of slow progress.
         ramp_length_m: (config.distance_m + 4.0).max(6.0),
         terrain: run.setup.terrain,
