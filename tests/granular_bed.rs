@@ -3,6 +3,7 @@
 //! exactly as a free body (no spurious forces).
 
 use glissade::granular::bed::{BedSpec, generate};
+use glissade::granular::bed_wings::{SEAM_BAND_DIAMETERS, WALL_STRIP_DIAMETERS, add_wings};
 use glissade::granular::replay::{JointTrajectory, Replay, ReplaySettings};
 use glissade::granular::{Container, GranularSystem};
 use glissade::model::composite::composite_body;
@@ -191,5 +192,113 @@ fn a_robot_lifted_clear_of_the_bed_moves_as_a_free_body() {
         outcome.min_floor_clearance > 0.1,
         "{}",
         outcome.min_floor_clearance
+    );
+}
+
+/// Solid volume fraction of the particles of `p` whose centres lie in the box `lo..hi`.
+fn solid_fraction(p: &glissade::granular::Particles, lo: Vector3<f64>, hi: Vector3<f64>) -> f64 {
+    let solid: f64 = (0..p.len())
+        .filter(|&i| (0..3).all(|k| p.position[i][k] > lo[k] && p.position[i][k] < hi[k]))
+        .map(|i| 4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3))
+        .sum();
+    solid / (hi - lo).product()
+}
+
+/// Long on purpose: the widened bed's make-up, its seams and its rest, on one costly bed.
+#[test]
+fn a_bed_with_wings_is_its_core_tiled_and_at_rest() {
+    let core_spec = BedSpec {
+        slope_deg: 20.0,
+        length: 0.4,
+        width: 0.3,
+        depth: 0.05,
+        particle_diameter: 0.01,
+        ..BedSpec::default()
+    };
+    let spec = BedSpec {
+        wings: true,
+        ..core_spec
+    };
+    let core = generate(&core_spec, &mut |_| {}).expect("core");
+    let wide = add_wings(&spec, &core, &mut |_| {});
+    let d = spec.particle_diameter;
+    let seam = 0.5 * spec.width - WALL_STRIP_DIAMETERS * d;
+    let band = SEAM_BAND_DIAMETERS * d;
+    let period = 2.0 * seam;
+    assert!((spec.container().width - (spec.width + 2.0 * period)).abs() < 1e-12);
+    // Away from the seams (frozen while they settled) the wide bed is the core, and each
+    // wing the core shifted by one period, to the bit.
+    let bits = |c: &Vector3<f64>| [c.x.to_bits(), c.y.to_bits(), c.z.to_bits()];
+    let present: std::collections::HashSet<[u64; 3]> =
+        wide.particles.position.iter().map(bits).collect();
+    let mut copies = 0;
+    for c in &core.particles.position {
+        for shift in [-period, 0.0, period] {
+            let y = c.y + shift;
+            // The middle copy ends at the seams; a wing starts at its seam.
+            let inside = if shift == 0.0 {
+                c.y.abs() <= seam
+            } else {
+                y.signum() == shift.signum() && y.abs() >= seam
+            };
+            if inside && (y.abs() - seam).abs() > band {
+                let moved = Vector3::new(c.x, y, c.z);
+                assert!(
+                    present.contains(&bits(&moved)),
+                    "{moved:?} is not in the wide bed"
+                );
+                copies += 1;
+            }
+        }
+    }
+    eprintln!(
+        "wings: core {}, wide {} particles, {copies} copied away from the seams",
+        core.particles.len(),
+        wide.particles.len()
+    );
+    // The seams are bulk: the packing within a diameter of each is the middle's.
+    let (x0, x1, z0, z1) = (
+        0.2 * spec.length,
+        0.8 * spec.length,
+        d,
+        spec.depth - 2.0 * d,
+    );
+    let fraction = |y: f64| {
+        solid_fraction(
+            &wide.particles,
+            Vector3::new(x0, y - 1.5 * d, z0),
+            Vector3::new(x1, y + 1.5 * d, z1),
+        )
+    };
+    let bulk = fraction(0.0);
+    for y in [-seam, seam] {
+        let at_seam = fraction(y);
+        eprintln!("packing: middle {bulk:.3}, seam at y = {y:+.3} {at_seam:.3}");
+        assert!((at_seam - bulk).abs() < 0.1 * bulk, "{at_seam} vs {bulk}");
+    }
+    // At rest: set free everywhere for 0.03 s, the widened bed moves no more than its core
+    // does (a bed on a 20 degree slope creeps a little at its surface).
+    let free_drift = |bed: &glissade::granular::bed::Bed| {
+        let mut sys = bed.spec.system(bed.particles.clone());
+        for _ in 0..(0.03 / sys.dt) as usize {
+            sys.step();
+        }
+        let p = &sys.particles;
+        let mean_speed = p.velocity.iter().map(|v| v.norm()).sum::<f64>() / p.len() as f64;
+        let drift = (0..p.len())
+            .map(|i| (p.position[i] - bed.particles.position[i]).norm())
+            .fold(0.0, f64::max);
+        (mean_speed, drift)
+    };
+    let (core_speed, core_drift) = free_drift(&core);
+    let (wide_speed, wide_drift) = free_drift(&wide);
+    eprintln!(
+        "set free for 0.03 s: core mean speed {core_speed:.2e} m/s, largest move {core_drift:.2e} m; \
+         wide {wide_speed:.2e} m/s, {wide_drift:.2e} m"
+    );
+    assert!(wide_speed < 1e-3, "mean speed {wide_speed} m/s");
+    assert!(
+        wide_drift < (2.0 * core_drift).max(0.05 * d),
+        "a particle moved {wide_drift} m (core: {core_drift} m)"
     );
 }

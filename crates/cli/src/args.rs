@@ -266,9 +266,12 @@ pub struct ReplayArgs {
     /// Bed length along the slope, m.
     #[arg(long, default_value_t = GranularOptions::default().bed_length)]
     pub bed_length: f64,
-    /// Bed width, m.
+    /// Width of the settled bed, m (the box is about three times as wide with its wings).
     #[arg(long, default_value_t = GranularOptions::default().bed_width)]
     pub bed_width: f64,
+    /// Replay on the settled bed alone, without the two copies of its interior beside it.
+    #[arg(long)]
+    pub no_bed_wings: bool,
     /// Bed depth, m.
     #[arg(long, default_value_t = GranularOptions::default().bed_depth)]
     pub bed_depth: f64,

@@ -313,6 +313,7 @@ fn replay(args: &ReplayArgs) -> anyhow::Result<GranularRun> {
         bed_length: args.bed_length,
         bed_width: args.bed_width,
         bed_depth: args.bed_depth,
+        bed_wings: !args.no_bed_wings,
         cache_dir: args.cache.clone(),
     };
     let source = match (&args.from, args.slope) {

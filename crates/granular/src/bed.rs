@@ -6,7 +6,8 @@
 //! lattice filling the box to about 1.6 times the target depth, poured under gravity tilted
 //! by the slope (bed frame: x downhill, z normal to the floor) until the particles are at
 //! rest, levelled at the target depth (particles whose top is above it are removed, like a
-//! screeded bed), and settled again.
+//! screeded bed), and settled again. A bed with `wings` is that bed flanked by two copies
+//! of its interior ([`crate::bed_wings`]).
 
 use std::path::PathBuf;
 
@@ -15,6 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::bed_wings::{WALL_STRIP_DIAMETERS, add_wings};
 use crate::contact_law::ContactLaw;
 use crate::container::Container;
 use crate::material::{Material, SurfacePair};
@@ -31,7 +33,7 @@ pub struct BedSpec {
     pub gravity: f64,
     /// Inside length of the box along the slope, m.
     pub length: f64,
-    /// Inside width, m.
+    /// Inside width of the settled bed, m (without its wings: see [`BedSpec::box_width`]).
     pub width: f64,
     /// Bed depth after levelling, m.
     pub depth: f64,
@@ -46,6 +48,11 @@ pub struct BedSpec {
     pub time_step_fraction: f64,
     /// Seed of the size draw and the lattice jitter.
     pub seed: u64,
+    /// Whether the settled bed is flanked on each side by a copy of its interior, the walls
+    /// between them removed ([`crate::bed_wings`]). A file written without the field reads
+    /// `false`, which is what it holds.
+    #[serde(default)]
+    pub wings: bool,
 }
 
 /// A bed parameter outside what the model supports.
@@ -84,6 +91,7 @@ impl Default for BedSpec {
             youngs_modulus: 29e6,
             time_step_fraction: 0.25,
             seed: 0,
+            wings: false,
         }
     }
 }
@@ -189,11 +197,29 @@ impl BedSpec {
         self.time_step_fraction * self.gravel().rayleigh_time_step(r_min)
     }
 
+    /// The settled bed a bed with wings is made from (this spec without them).
+    pub fn core(&self) -> BedSpec {
+        BedSpec {
+            wings: false,
+            ..*self
+        }
+    }
+
+    /// Inside width of the box, m: with wings, the settled width and two periods of the
+    /// tiling (three times the width less four wall strips).
+    pub fn box_width(&self) -> f64 {
+        if self.wings {
+            3.0 * self.width - 4.0 * WALL_STRIP_DIAMETERS * self.particle_diameter
+        } else {
+            self.width
+        }
+    }
+
     /// The box.
     pub fn container(&self) -> Container {
         Container {
             length: self.length,
-            width: self.width,
+            width: self.box_width(),
         }
     }
 
@@ -223,7 +249,8 @@ impl BedSpec {
     /// Name of the cache file of this bed.
     pub fn cache_name(&self) -> String {
         format!(
-            "bed-v1_a{}_g{}_L{}_W{}_D{}_d{}_s{}_E{}_f{}_seed{}.bin",
+            "bed-v1{}_a{}_g{}_L{}_W{}_D{}_d{}_s{}_E{}_f{}_seed{}.bin",
+            if self.wings { "-wings" } else { "" },
             self.slope_deg,
             self.gravity,
             self.length,
@@ -285,24 +312,29 @@ impl Bed {
     }
 }
 
-/// Settles `sys` until the mean particle speed is below 1 mm/s (at least `min_time`, at
-/// most `max_time` simulated seconds). Returns the simulated time spent.
-fn settle(
+/// Settles `sys` until the mean speed of its moving particles, checked every `check_every`
+/// steps, is below 1 mm/s (at least `min_time`, at most `max_time` simulated seconds).
+/// Returns the simulated time spent.
+pub(crate) fn settle(
     sys: &mut GranularSystem,
-    min_time: f64,
-    max_time: f64,
+    (min_time, max_time): (f64, f64),
+    check_every: u64,
     progress: &mut dyn FnMut(f64),
 ) -> f64 {
     let start = sys.time;
-    let n = sys.particles.len().max(1) as f64;
     let mut k = 0u64;
     loop {
         sys.step();
         k += 1;
         let elapsed = sys.time - start;
-        if k.is_multiple_of(200) {
+        if k.is_multiple_of(check_every) {
             progress((elapsed / max_time).min(1.0));
-            let mean_speed = sys.particles.velocity.iter().map(|v| v.norm()).sum::<f64>() / n;
+            let moving = sys.active_indices();
+            let mean_speed = moving
+                .iter()
+                .map(|&i| sys.particles.velocity[i as usize].norm())
+                .sum::<f64>()
+                / moving.len().max(1) as f64;
             if elapsed >= min_time && mean_speed < 1e-3 {
                 return elapsed;
             }
@@ -313,11 +345,25 @@ fn settle(
     }
 }
 
+/// Share of a bed with wings' progress that settling its core takes.
+pub(crate) const CORE_SHARE: f64 = 0.95;
+
 /// Generates and settles the bed of `spec` (no cache). `progress` gets the fraction done.
-///
-/// Long on purpose: pour, settle, level, settle again, one sequence with its progress reports.
 pub fn generate(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Result<Bed, BedError> {
     spec.validate()?;
+    if spec.wings {
+        let core = generate_settled(&spec.core(), &mut |f| progress(CORE_SHARE * f));
+        return Ok(add_wings(spec, &core, &mut |f| {
+            progress(CORE_SHARE + (1.0 - CORE_SHARE) * f)
+        }));
+    }
+    Ok(generate_settled(spec, progress))
+}
+
+/// Pours, settles, levels and settles again the bed of `spec` (validated, no wings).
+///
+/// Long on purpose: pour, settle, level, settle again, one sequence with its progress reports.
+fn generate_settled(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Bed {
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let d_max = spec.particle_diameter * (1.0 + spec.size_spread);
     let spacing = 1.05 * d_max;
@@ -350,7 +396,7 @@ pub fn generate(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Result<Bed, Be
     let cell = spec.particle_diameter;
     let mut sys =
         spec.system(Particles::at_rest(&spec.gravel(), centres, radii).sorted_spatially(cell));
-    settle(&mut sys, 0.5, 3.0, &mut |f| progress(0.8 * f));
+    settle(&mut sys, (0.5, 3.0), 200, &mut |f| progress(0.8 * f));
     // Level at the target depth, then let the surface settle again.
     let keep: Vec<usize> = (0..sys.particles.len())
         .filter(|&i| sys.particles.position[i].z + sys.particles.radius[i] <= spec.depth)
@@ -362,7 +408,9 @@ pub fn generate(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Result<Bed, Be
         keep.iter().map(|&i| p.radius[i]).collect(),
     );
     let mut sys = spec.system(levelled.sorted_spatially(cell));
-    settle(&mut sys, 0.2, 1.0, &mut |f| progress(0.8 + 0.2 * f));
+    settle(&mut sys, (0.2, 1.0), 200, &mut |f| {
+        progress(0.8 + 0.2 * f)
+    });
     let mut particles = sys.particles;
     particles
         .velocity
@@ -373,11 +421,11 @@ pub fn generate(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Result<Bed, Be
         .iter_mut()
         .for_each(|v| *v = Vector3::zeros());
     progress(1.0);
-    Ok(Bed {
+    Bed {
         spec: *spec,
         particles,
         from_cache: false,
-    })
+    }
 }
 
 pub use crate::bed_cache::{decode_cache, encode_cache, load_or_generate};

@@ -7,12 +7,14 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::bed::{Bed, BedError, BedSpec, generate};
+use crate::bed::{Bed, BedError, BedSpec, CORE_SHARE, generate};
+use crate::bed_wings::add_wings;
 use crate::particles::Particles;
 
 const MAGIC: &[u8; 16] = b"GLISSADE-BED-v1\n";
 
-/// The bed of `spec` from `cache_dir`, generated (and stored there) when absent.
+/// The bed of `spec` from `cache_dir`, generated (and stored there) when absent. A bed with
+/// wings is made from its core's cached bed when there is one (and caches that too).
 pub fn load_or_generate(
     spec: &BedSpec,
     cache_dir: &Path,
@@ -28,7 +30,14 @@ pub fn load_or_generate(
             from_cache: true,
         });
     }
-    let bed = generate(spec, progress)?;
+    let bed = if spec.wings {
+        let core = load_or_generate(&spec.core(), cache_dir, &mut |f| progress(CORE_SHARE * f))?;
+        add_wings(spec, &core, &mut |f| {
+            progress(CORE_SHARE + (1.0 - CORE_SHARE) * f)
+        })
+    } else {
+        generate(spec, progress)?
+    };
     write_cache(&path, &bed)?;
     Ok(bed)
 }

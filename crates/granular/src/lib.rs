@@ -6,6 +6,7 @@
 //! - [`neighbours`]: the Verlet pair list with carried-over contact histories;
 //! - [`system`]: one bed in motion (active region, walls, explicit step, rayon);
 //! - [`bed`]: bed generation, settling and the on-disk cache;
+//! - [`bed_wings`]: a settled bed widened by copies of its interior;
 //! - [`robot_shape`]: the robot's collision geometry seen by the particles;
 //! - [`floating_base`]: a free base whose joints follow a prescribed trajectory;
 //! - [`replay`]: the two coupled, step by step;
@@ -13,6 +14,7 @@
 
 pub mod bed;
 mod bed_cache;
+pub mod bed_wings;
 pub mod bevameter;
 pub mod contact_law;
 pub mod container;

@@ -37,6 +37,13 @@ pub struct GranularOptions {
     pub bed_width: f64,
     /// Bed depth, m.
     pub bed_depth: f64,
+    /// Whether the settled bed is flanked on each side by a copy of its interior (a box
+    /// about three times `bed_width` wide, settled at the cost of one;
+    /// `glissade_granular::bed_wings`). On by default: an open-loop replay cannot steer,
+    /// and on the bare 2 m bed most 5 degree replays reached a side wall. A configuration
+    /// written without the key reads `false`, which is how it ran.
+    #[serde(default)]
+    pub bed_wings: bool,
     /// Where settled beds are cached.
     pub cache_dir: PathBuf,
 }
@@ -50,6 +57,7 @@ impl Default for GranularOptions {
             bed_length: bed.length,
             bed_width: bed.width,
             bed_depth: bed.depth,
+            bed_wings: true,
             cache_dir: PathBuf::from("cache/granular"),
         }
     }
@@ -66,6 +74,7 @@ impl GranularOptions {
             depth: self.bed_depth,
             particle_diameter: self.particle_diameter,
             youngs_modulus: self.youngs_modulus,
+            wings: self.bed_wings,
             ..BedSpec::default()
         }
     }
@@ -238,7 +247,7 @@ pub fn replay_granular(
     record.granular = Some(GranularSummary {
         particle_diameter_m: spec.particle_diameter,
         youngs_modulus_pa: spec.youngs_modulus,
-        bed_size_m: [spec.length, spec.width, spec.depth],
+        bed_size_m: [spec.length, spec.box_width(), spec.depth],
         particles: bed.particles.len(),
         packing_fraction: bed.packing_fraction(),
         time_step_s: spec.time_step(),

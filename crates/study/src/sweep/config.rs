@@ -409,13 +409,18 @@ mod tests {
         // The default builds the mass matrix once per step; a configuration written before
         // the key existed ran, and reads, with the engine's every-substep matrix.
         assert!(!c.slide.mass_matrix_every_substep && !c.walk.mass_matrix_every_substep);
-        let before_the_key: String = SweepConfig::default_text()
+        // Likewise the bed's wings: on by default, off in a configuration without the key.
+        assert!(c.granular.bed.bed_wings);
+        let before_the_keys: String = SweepConfig::default_text()
             .lines()
-            .filter(|line| !line.starts_with("mass_matrix_every_substep"))
+            .filter(|line| {
+                !line.starts_with("mass_matrix_every_substep") && !line.starts_with("bed_wings")
+            })
             .map(|line| format!("{line}\n"))
             .collect();
-        let old = SweepConfig::from_toml(&before_the_key).expect("config without the key");
+        let old = SweepConfig::from_toml(&before_the_keys).expect("config without the keys");
         assert!(old.slide.mass_matrix_every_substep && old.walk.mass_matrix_every_substep);
+        assert!(!old.granular.bed.bed_wings);
         // A configuration written before the granular block existed still reads, without it.
         let old = c.to_toml().expect("toml");
         let old = &old[..old.find("[granular]").expect("granular table")];
