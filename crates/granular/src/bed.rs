@@ -408,9 +408,7 @@ fn generate_settled(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Bed {
         keep.iter().map(|&i| p.radius[i]).collect(),
     );
     let mut sys = spec.system(levelled.sorted_spatially(cell));
-    settle(&mut sys, (0.2, 1.0), 200, &mut |f| {
-        progress(0.8 + 0.2 * f)
-    });
+    settle(&mut sys, (0.2, 1.0), 200, &mut |f| progress(0.8 + 0.2 * f));
     let mut particles = sys.particles;
     particles
         .velocity

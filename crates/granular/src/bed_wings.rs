@@ -55,8 +55,8 @@ pub fn period(spec: &BedSpec) -> f64 {
 /// At a seam both copies first reach [`SEAM_OVERLAP_DIAMETERS`] past it, so the band about
 /// it holds two layers of particles. They are then taken in order of how far each lies on
 /// its own copy's side, and a particle is kept when it overlaps none kept before it by more
-/// than [`MAX_SEAM_OVERLAP`] of its radius: the seam is filled by the particles that fit
-/// it best from either copy, not left with the gaps of two straight cuts.
+/// than [`MAX_SEAM_OVERLAP`] of the smaller radius: the seam is filled by the particles
+/// that fit it best from either copy, not left with the gaps of two straight cuts.
 pub fn tiled(core: &Particles, spec: &BedSpec) -> Particles {
     let half = 0.5 * spec.width;
     let d = spec.particle_diameter;
