@@ -3,7 +3,7 @@
 //! exactly as a free body (no spurious forces).
 
 use glissade::granular::bed::{BedSpec, generate};
-use glissade::granular::bed_wings::{SEAM_BAND_DIAMETERS, WALL_STRIP_DIAMETERS, add_wings};
+use glissade::granular::bed_wings::{SEAM_BAND_DIAMETERS, add_wings, period, seam};
 use glissade::granular::replay::{JointTrajectory, Replay, ReplaySettings};
 use glissade::granular::{Container, GranularSystem};
 use glissade::model::composite::composite_body;
@@ -222,10 +222,10 @@ fn a_bed_with_wings_is_its_core_tiled_and_at_rest() {
     let core = generate(&core_spec, &mut |_| {}).expect("core");
     let wide = add_wings(&spec, &core, &mut |_| {});
     let d = spec.particle_diameter;
-    let seam = 0.5 * spec.width - WALL_STRIP_DIAMETERS * d;
+    let (seam, period) = (seam(&spec), period(&spec));
     let band = SEAM_BAND_DIAMETERS * d;
-    let period = 2.0 * seam;
-    assert!((spec.container().width - (spec.width + 2.0 * period)).abs() < 1e-12);
+    // 0.3 m settled, a period of 0.25 m on each side (the wall strips are 2.5 diameters).
+    assert!((spec.container().width - 0.8).abs() < 1e-12);
     // Away from the seams (frozen while they settled) the wide bed is the core, and each
     // wing the core shifted by one period, to the bit.
     let bits = |c: &Vector3<f64>| [c.x.to_bits(), c.y.to_bits(), c.z.to_bits()];

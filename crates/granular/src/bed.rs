@@ -16,7 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::bed_wings::{WALL_STRIP_DIAMETERS, add_wings};
+use crate::bed_wings::{make_winged, period};
 use crate::contact_law::ContactLaw;
 use crate::container::Container;
 use crate::material::{Material, SurfacePair};
@@ -209,7 +209,7 @@ impl BedSpec {
     /// tiling (three times the width less four wall strips).
     pub fn box_width(&self) -> f64 {
         if self.wings {
-            3.0 * self.width - 4.0 * WALL_STRIP_DIAMETERS * self.particle_diameter
+            self.width + 2.0 * period(self)
         } else {
             self.width
         }
@@ -345,17 +345,13 @@ pub(crate) fn settle(
     }
 }
 
-/// Share of a bed with wings' progress that settling its core takes.
-pub(crate) const CORE_SHARE: f64 = 0.95;
-
 /// Generates and settles the bed of `spec` (no cache). `progress` gets the fraction done.
 pub fn generate(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Result<Bed, BedError> {
     spec.validate()?;
     if spec.wings {
-        let core = generate_settled(&spec.core(), &mut |f| progress(CORE_SHARE * f));
-        return Ok(add_wings(spec, &core, &mut |f| {
-            progress(CORE_SHARE + (1.0 - CORE_SHARE) * f)
-        }));
+        return make_winged(spec, progress, |core, progress| {
+            Ok(generate_settled(core, progress))
+        });
     }
     Ok(generate_settled(spec, progress))
 }

@@ -7,8 +7,8 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::bed::{Bed, BedError, BedSpec, CORE_SHARE, generate};
-use crate::bed_wings::add_wings;
+use crate::bed::{Bed, BedError, BedSpec, generate};
+use crate::bed_wings::make_winged;
 use crate::particles::Particles;
 
 const MAGIC: &[u8; 16] = b"GLISSADE-BED-v1\n";
@@ -31,10 +31,9 @@ pub fn load_or_generate(
         });
     }
     let bed = if spec.wings {
-        let core = load_or_generate(&spec.core(), cache_dir, &mut |f| progress(CORE_SHARE * f))?;
-        add_wings(spec, &core, &mut |f| {
-            progress(CORE_SHARE + (1.0 - CORE_SHARE) * f)
-        })
+        make_winged(spec, progress, |core, progress| {
+            load_or_generate(core, cache_dir, progress)
+        })?
     } else {
         generate(spec, progress)?
     };

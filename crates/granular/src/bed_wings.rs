@@ -42,10 +42,32 @@ pub const MAX_SEAM_OVERLAP: f64 = 0.02;
 /// How far each copy first reaches past a seam, in mean diameters.
 pub const SEAM_OVERLAP_DIAMETERS: f64 = 1.0;
 
+/// Where the middle copy meets a wing: y = +-seam, m (the settled bed's half-width less
+/// its wall strip).
+pub fn seam(spec: &BedSpec) -> f64 {
+    0.5 * spec.width - WALL_STRIP_DIAMETERS * spec.particle_diameter
+}
+
 /// The period of the tiling across the slope (the settled width less its two wall strips),
 /// m.
 pub fn period(spec: &BedSpec) -> f64 {
-    spec.width - 2.0 * WALL_STRIP_DIAMETERS * spec.particle_diameter
+    2.0 * seam(spec)
+}
+
+/// Share of a winged bed's progress that making its core takes.
+const CORE_SHARE: f64 = 0.95;
+
+/// The bed of `spec` (which has wings): its core from `make_core` (generated, or loaded
+/// from the cache), then [`add_wings`]; `progress` gets the fraction done of both.
+pub(crate) fn make_winged<E>(
+    spec: &BedSpec,
+    progress: &mut dyn FnMut(f64),
+    make_core: impl FnOnce(&BedSpec, &mut dyn FnMut(f64)) -> Result<Bed, E>,
+) -> Result<Bed, E> {
+    let core = make_core(&spec.core(), &mut |f| progress(CORE_SHARE * f))?;
+    Ok(add_wings(spec, &core, &mut |f| {
+        progress(CORE_SHARE + (1.0 - CORE_SHARE) * f)
+    }))
 }
 
 /// The particles of `core` (settled in a box of width `w` centred on y = 0) and the two
@@ -58,11 +80,9 @@ pub fn period(spec: &BedSpec) -> f64 {
 /// than [`MAX_SEAM_OVERLAP`] of the smaller radius: the seam is filled by the particles
 /// that fit it best from either copy, not left with the gaps of two straight cuts.
 pub fn tiled(core: &Particles, spec: &BedSpec) -> Particles {
-    let half = 0.5 * spec.width;
-    let d = spec.particle_diameter;
-    let seam = half - WALL_STRIP_DIAMETERS * d;
+    let seam = seam(spec);
     let shift = period(spec);
-    let reach = SEAM_OVERLAP_DIAMETERS * d;
+    let reach = SEAM_OVERLAP_DIAMETERS * spec.particle_diameter;
     // (position, core index, how far it lies past the seam on the other copy's side, copy:
     // 0 the middle, 1 the left wing, 2 the right one).
     let mut placed: Vec<(Vector3<f64>, usize, f64, u8)> = Vec::with_capacity(3 * core.len());
@@ -116,8 +136,7 @@ pub fn add_wings(spec: &BedSpec, core: &Bed, progress: &mut dyn FnMut(f64)) -> B
     let mut sys = spec.system(tiled(&core.particles, spec));
     let d = spec.particle_diameter;
     let band = SEAM_BAND_DIAMETERS * d;
-    let seam = 0.5 * spec.width - WALL_STRIP_DIAMETERS * d;
-    let seams = [-seam, seam];
+    let seams = [-seam(spec), seam(spec)];
     for (k, seam) in seams.into_iter().enumerate() {
         sys.set_active_region(Some(Region {
             lo: Vector3::new(-d, seam - band, -d),
