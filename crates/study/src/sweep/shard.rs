@@ -55,6 +55,22 @@ impl std::fmt::Display for Shard {
     }
 }
 
+/// Expected length of a sliding run's window, s: the distance over a mean speed fitted to
+/// the rigid sliding grid of the default sweep (400 runs, 2026-12-17; README, "Running on a
+/// cluster"). The fit is `ln v = -1.843 + 2.569 sin a - 1.518 mu_s cos a + 2.307 sin^2 a` (v
+/// in m/s, a the slope, the gait commanded at 0.2 m/s), over 0-35 degrees and mu_s 0.4-0.8:
+/// its windows are within 12 % of the measured means (root mean square over the 40
+/// conditions, at most 27 %), where they range from 2.7 s (35 degrees, mu_s 0.4) to 33 s
+/// (level, mu_s 0.8). The gait's amplitudes scale with its commanded speed, and so, to first
+/// order, does the mean speed.
+fn expected_slide_window(config: &SweepConfig, run: &PlannedRun) -> f64 {
+    const FITTED_AT_SPEED_MPS: f64 = 0.2;
+    let (sin, cos) = run.slope_deg.to_radians().sin_cos();
+    let ln_speed = -1.843 + 2.569 * sin - 1.518 * run.mu_s * cos + 2.307 * sin * sin;
+    let speed = ln_speed.exp() * run.speed_mps.max(1e-3) / FITTED_AT_SPEED_MPS;
+    config.distance_m / speed
+}
+
 /// Expected wall-clock cost of a run, in seconds of one core of the 2-core reference machine
 /// (BENCHMARKS.md): simulated time times the measured cost of a simulated second. Only the
 /// ratios between runs matter for the split; the figures are rounded measurements.
@@ -67,14 +83,14 @@ pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
     // (real-time factor 10), a rapier step per extra substep adds about 60 % of one.
     const WALK_S_PER_S: f64 = 0.1;
     const SLIDE_S_PER_S_PER_SUBSTEP: f64 = 0.06;
-    // A granular replay: about 25 wall seconds per simulated second with 7000 particles
-    // moving (the 20 mm default bed), and the rigid run it replays.
-    const REPLAY_S_PER_S: f64 = 25.0;
+    // A granular replay on the 20 mm default bed with its wings, one per core: 832 s for the
+    // 27 s of a 5 degree replay, 210-310 s for the 9 s of a 20 degree one (the sweep of
+    // 2026-12-17), about 30 wall seconds per simulated second.
+    const REPLAY_S_PER_S: f64 = 30.0;
     const REGOLITH_FACTOR: f64 = 1.15;
-    let window = config.distance_m / run.speed_mps.max(1e-3);
-    // The rigid sliding run (a replay re-simulates its own first).
-    let rigid_slide =
-        (SLIDE_LEAD_IN_S + window) * SLIDE_S_PER_S_PER_SUBSTEP * config.slide.substeps as f64;
+    // The rigid sliding run (a replay re-simulates its own first, and replays its window).
+    let slide_time = || SLIDE_LEAD_IN_S + expected_slide_window(config, run);
+    let rigid_slide = || slide_time() * SLIDE_S_PER_S_PER_SUBSTEP * config.slide.substeps as f64;
     // A run on regolith: the soil's forces on top of the rigid run's step (the regolith
     // block costs 1.15 times the rigid grid it repeats, BENCHMARKS.md).
     let ground = match run.setup.terrain {
@@ -83,15 +99,16 @@ pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
     };
     match run.mode {
         Mode::Walk => {
+            let window = config.distance_m / run.speed_mps.max(1e-3);
             let substep_factor = 0.4 + 0.6 * config.walk.substeps as f64;
             (WALK_LEAD_IN_S + window) * WALK_S_PER_S * substep_factor * ground
         }
-        Mode::Slide => rigid_slide * ground,
+        Mode::Slide => rigid_slide() * ground,
         Mode::SlideGranular => {
             // Moving particles scale with the robot's footprint over the particle's area.
             let d = config.granular.bed.particle_diameter;
             let particle_factor = (0.02 / d).powi(2);
-            rigid_slide + (SLIDE_LEAD_IN_S + window) * REPLAY_S_PER_S * particle_factor
+            rigid_slide() + slide_time() * REPLAY_S_PER_S * particle_factor
         }
     }
 }
@@ -239,5 +256,40 @@ mod tests {
         // A slower walk lasts longer; a granular replay outweighs every rigid run.
         assert!(cost("walk-a00.0-v0.10") > cost("walk-a00.0-v0.30"));
         assert!(cost("granular-") > 10.0 * cost("walk-a00.0-v0.10"));
+        // The belly creeps on level ground and slides away on a steep ramp: 26.7 s against
+        // 3.1 s of window in the default sweep, and more friction holds it back.
+        assert!(cost("slide-a00.0-mu0.60") > 5.0 * cost("slide-a35.0-mu0.60"));
+        assert!(cost("slide-a10.0-mu0.80") > 1.5 * cost("slide-a10.0-mu0.40"));
+        // A 5 degree replay runs a 27 s window, a 20 degree one 9 s (the sweep measured 832 s
+        // against 210-310 s of wall time).
+        let ratio = cost("granular-a05.0") / cost("granular-a20.0");
+        assert!((2.0..4.0).contains(&ratio), "{ratio}");
+    }
+
+    /// The fitted window against the default sweep's measured means (2026-12-17) at the
+    /// grid's corners and centre: within the fit's largest error, 27 %.
+    #[test]
+    fn the_slide_window_follows_the_measured_sweep() {
+        let config = SweepConfig::default_protocol();
+        let runs = plan(&config);
+        let measured = [
+            ("slide-a00.0-mu0.40", 23.42),
+            ("slide-a00.0-mu0.80", 33.48),
+            ("slide-a35.0-mu0.40", 2.70),
+            ("slide-a35.0-mu0.80", 3.78),
+            ("slide-a20.0-mu0.60", 8.17),
+            ("slide-a05.0-mu0.60", 26.66),
+        ];
+        for (prefix, seconds) in measured {
+            let run = runs
+                .iter()
+                .find(|r| r.id.starts_with(prefix))
+                .expect(prefix);
+            let window = expected_slide_window(&config, run);
+            assert!(
+                (window / seconds - 1.0).abs() < 0.28,
+                "{prefix}: {window} s against {seconds} s"
+            );
+        }
     }
 }
