@@ -428,13 +428,35 @@ fn the_regolith_block_runs_the_grid_on_soil_and_reports_it_beside_the_rigid_ramp
             "{}",
             run.run_id
         );
-        assert_eq!(
-            run.record.status,
-            glissade::study::run_record::RunStatus::Ok,
-            "{}: {:?}",
-            run.run_id,
-            run.record.failure
-        );
+        // On level regolith at mu_s 0.8 the belly can bog down for good: a run then ends
+        // labelled a timeout, with its distance, and counts in no mean (README, "Deformable
+        // regolith": the default sweep's level slides at mu_s 0.7 and 0.8 time out so).
+        // Every other run of the block completes.
+        use glissade::study::run_record::RunStatus;
+        if run.record.status == RunStatus::Timeout {
+            assert!(
+                run.run_id.starts_with("slide-regolith-a00.0-mu0.80-"),
+                "{}: {:?}",
+                run.run_id,
+                run.record.failure
+            );
+            assert!(
+                run.record
+                    .failure
+                    .as_deref()
+                    .is_some_and(|f| f.contains("covered")),
+                "{:?}",
+                run.record.failure
+            );
+        } else {
+            assert_eq!(
+                run.record.status,
+                RunStatus::Ok,
+                "{}: {:?}",
+                run.run_id,
+                run.record.failure
+            );
+        }
     }
     // The same seed and condition on the two grounds are two different runs.
     let cot_of = |id: &str| {

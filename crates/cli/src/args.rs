@@ -338,6 +338,10 @@ pub struct SweepArgs {
     /// (overrides the configuration's `walk.` and `slide.mass_matrix_every_substep`).
     #[arg(long)]
     pub mass_matrix_every_substep: bool,
+    /// Assemble the mass matrices link by link, as stock rapier does, instead of from
+    /// composite inertias (overrides the configuration's `composite_mass_matrix`).
+    #[arg(long)]
+    pub link_sum_mass_matrix: bool,
     /// Run only shard K of N of the plan (K/N, 1 <= K <= N), split by expected cost so that
     /// the shards finish together; the tables come from `glissade merge` (README, "Running
     /// on a cluster").
@@ -423,6 +427,10 @@ pub struct RunArgs {
     /// "Physics fidelity").
     #[arg(long)]
     pub mass_matrix_every_substep: bool,
+    /// Assemble the mass matrices link by link, as stock rapier does, instead of from
+    /// composite inertias (README, "Physics fidelity").
+    #[arg(long)]
+    pub link_sum_mass_matrix: bool,
     /// Walker preset (walking runs).
     #[arg(long, value_enum, default_value_t = WalkerArg::Reference)]
     pub walker: WalkerArg,

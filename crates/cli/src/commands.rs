@@ -207,6 +207,9 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         config.walk.mass_matrix_every_substep = true;
         config.slide.mass_matrix_every_substep = true;
     }
+    if args.link_sum_mass_matrix {
+        config.composite_mass_matrix = false;
+    }
     config.validate()?;
     if args.prepare_beds {
         let beds = prepare_granular_beds(&config, &SweepBar::new())?;
@@ -360,6 +363,7 @@ fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
             .substeps
             .unwrap_or_else(|| Mode::from(args.mode).default_substeps()),
         mass_matrix_every_substep: args.mass_matrix_every_substep,
+        composite_mass_matrix: !args.link_sum_mass_matrix,
         terrain: args.terrain.into(),
         soil: args.soil.into(),
         ..ScenarioConfig::default()

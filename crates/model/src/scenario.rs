@@ -42,6 +42,13 @@ pub struct ScenarioConfig {
     /// built once per physics step and reused by its later substeps, as rapier already reuses
     /// the constraint rows; README, "Physics fidelity"). Without effect at 1 substep.
     pub mass_matrix_every_substep: bool,
+    /// Whether the multibody's mass matrices are assembled from composite inertias up the
+    /// kinematic tree (default true) rather than link by link over every pair of ancestor
+    /// DoFs, the stock engine's way: the same matrices to rounding, 13 % fewer instructions
+    /// per physics step (README, "Physics fidelity"; patches/PATCHES.md, item 4). A
+    /// configuration written without the field reads `false`, as it ran.
+    #[serde(default = "link_sums_before_the_field")]
+    pub composite_mass_matrix: bool,
     /// Seed of every random draw of the run.
     pub seed: u64,
     /// Joint actuators (default `identified`: the robot description's armature, damping and
@@ -51,6 +58,11 @@ pub struct ScenarioConfig {
     pub terrain: TerrainKind,
     /// The regolith's soil (default `lunar`; used with `terrain = "regolith"`).
     pub soil: SoilPreset,
+}
+
+/// What a scenario written without a `composite_mass_matrix` field ran with.
+fn link_sums_before_the_field() -> bool {
+    false
 }
 
 impl Default for ScenarioConfig {
@@ -66,6 +78,7 @@ impl Default for ScenarioConfig {
             time_step_s: 1e-3,
             substeps: 2,
             mass_matrix_every_substep: false,
+            composite_mass_matrix: true,
             seed: 0,
             actuators: ActuatorPreset::Identified,
             terrain: TerrainKind::Rigid,

@@ -70,13 +70,17 @@ fn empty_world(scenario: &Scenario) -> PhysicsWorld {
     physics.gravity = to_rapier(&Vector3::new(0.0, 0.0, -scenario.gravity()));
     physics.integration_parameters.dt = scenario.time_step() as Real;
     physics.integration_parameters.num_solver_iterations = scenario.config().substeps;
-    // An option of the patched engine (patches/PATCHES.md, item 3); the stock engine, built
-    // only to write the engine test's reference, builds it at every substep.
+    // Options of the patched engine (patches/PATCHES.md, items 3 and 4); the stock engine,
+    // built only to write the engine test's reference, builds the mass matrix at every
+    // substep, link by link.
     #[cfg(feature = "patched-rapier")]
     {
         physics
             .integration_parameters
             .multibody_mass_matrix_every_substep = scenario.config().mass_matrix_every_substep;
+        physics
+            .integration_parameters
+            .multibody_composite_mass_matrix = scenario.config().composite_mass_matrix;
     }
     physics
 }

@@ -137,6 +137,11 @@ pub struct SweepConfig {
     /// The walker preset of the walking grid (default `reference`).
     #[serde(default)]
     pub walker: WalkPreset,
+    /// Whether every run's mass matrices are assembled from composite inertias up the tree
+    /// (`ScenarioConfig::composite_mass_matrix`; configurations written before the key
+    /// existed ran with the engine's link-by-link sums and read `false`).
+    #[serde(default)]
+    pub composite_mass_matrix: bool,
     /// Walking grid.
     pub walk: WalkGrid,
     /// Sliding grid.
@@ -409,18 +414,21 @@ mod tests {
         // The default builds the mass matrix once per step; a configuration written before
         // the key existed ran, and reads, with the engine's every-substep matrix.
         assert!(!c.slide.mass_matrix_every_substep && !c.walk.mass_matrix_every_substep);
-        // Likewise the bed's wings: on by default, off in a configuration without the key.
-        assert!(c.granular.bed.bed_wings);
+        // Likewise the bed's wings and the composite mass matrices: on by default, off in a
+        // configuration without the key.
+        assert!(c.granular.bed.bed_wings && c.composite_mass_matrix);
         let before_the_keys: String = SweepConfig::default_text()
             .lines()
             .filter(|line| {
-                !line.starts_with("mass_matrix_every_substep") && !line.starts_with("bed_wings")
+                !line.starts_with("mass_matrix_every_substep")
+                    && !line.starts_with("bed_wings")
+                    && !line.starts_with("composite_mass_matrix")
             })
             .map(|line| format!("{line}\n"))
             .collect();
         let old = SweepConfig::from_toml(&before_the_keys).expect("config without the keys");
         assert!(old.slide.mass_matrix_every_substep && old.walk.mass_matrix_every_substep);
-        assert!(!old.granular.bed.bed_wings);
+        assert!(!old.granular.bed.bed_wings && !old.composite_mass_matrix);
         // A configuration written before the granular block existed still reads, without it.
         let old = c.to_toml().expect("toml");
         let old = &old[..old.find("[granular]").expect("granular table")];

@@ -409,6 +409,7 @@ fn execute(
         actuators: run.setup.actuators,
         substeps,
         mass_matrix_every_substep,
+        composite_mass_matrix: config.composite_mass_matrix,
         // Room for the settle phase, the window and the timeout's worth of slow progress.
         ramp_length_m: (config.distance_m + 4.0).max(6.0),
         terrain: run.setup.terrain,

@@ -298,6 +298,15 @@ pub struct IntegrationParameters {
     /// saves one mass matrix and two factorisations per extra substep; the results are no
     /// longer those of `true`, and the difference shrinks with `dt`.
     pub multibody_mass_matrix_every_substep: bool,
+    /// Whether a multibody's joint-space mass matrices (3D) are assembled from composite
+    /// rigid-body inertias up the kinematic tree (default: `false`).
+    ///
+    /// With `false` each link adds `Jᵀ M J` (and its gyroscopic and Coriolis terms) over
+    /// every pair of its ancestor DoFs. With `true` the links' spatial inertias and Coriolis
+    /// wrenches are summed from the leaves to the root once, and each entry is read off its
+    /// deeper DoF's subtree: the same matrices to rounding, in a fraction of the
+    /// arithmetic for a branched tree such as a legged robot. Ignored in 2D.
+    pub multibody_composite_mass_matrix: bool,
     /// Number of internal Project Gauss Seidel (PGS) iterations run at each solver iteration (default: `1`).
     pub num_internal_pgs_iterations: usize,
     /// The number of stabilization iterations run at each solver iterations (default: `1`).
@@ -426,6 +435,7 @@ impl Default for IntegrationParameters {
             num_internal_stabilization_iterations: 1,
             num_solver_iterations: 4,
             multibody_mass_matrix_every_substep: true,
+            multibody_composite_mass_matrix: false,
             normalized_allowed_linear_error: 0.005,
             normalized_max_corrective_velocity: 3.0,
             // Four times the linear slop. A larger speculative

@@ -21,6 +21,9 @@ use na::{
 #[cfg(doc)]
 use crate::prelude::{GenericJoint, RigidBody};
 
+#[cfg(feature = "dim3")]
+mod composite;
+
 #[repr(C)]
 #[derive(Copy, Clone, Debug, Default)]
 struct Force {
@@ -203,6 +206,13 @@ pub struct Multibody {
 
     acc_augmented_mass: DMatrix<Real>,
     acc_inv_augmented_mass: LU<Real, Dyn, Dyn>,
+    /// Column `k`: `inv_augmented_mass` solved for the unit vector `e_k`, for every DoF `k`
+    /// with joint friction, solved when the matrix is factored (`update_mass_matrix`) and
+    /// read by every substep's friction and limit rows of that DoF
+    /// ([`Self::solve_augmented_mass_unit`]).
+    unit_solutions: DMatrix<Real>,
+    /// Which columns of `unit_solutions` hold the current factorisation's solution.
+    unit_solution_ready: Vec<bool>,
 
     ndofs: usize,
     pub(crate) root_is_dynamic: bool,
@@ -221,6 +231,10 @@ pub struct Multibody {
     coriolis_w: Vec<OMatrix<Real, AngDim, Dyn>>,
     #[cfg(feature = "dim2")]
     i_coriolis_dt: Jacobian<Real>,
+    /// Workspace of the composite-inertia mass matrices (`update_mass_matrix`'s option).
+    #[cfg(feature = "dim3")]
+    #[cfg_attr(feature = "serde-serialize", serde(skip))]
+    composite: composite::CompositeWorkspace,
 }
 impl Default for Multibody {
     fn default() -> Self {
@@ -250,6 +264,8 @@ impl Multibody {
             inv_augmented_mass: LU::new(DMatrix::zeros(0, 0)),
             acc_augmented_mass: DMatrix::zeros(0, 0),
             acc_inv_augmented_mass: LU::new(DMatrix::zeros(0, 0)),
+            unit_solutions: DMatrix::zeros(0, 0),
+            unit_solution_ready: Vec::new(),
             augmented_mass_indices: IndexSequence::new(),
             ndofs: 0,
             solver_id: 0,
@@ -258,6 +274,8 @@ impl Multibody {
             coriolis_w: Vec::new(),
             #[cfg(feature = "dim2")]
             i_coriolis_dt: Jacobian::zeros(0),
+            #[cfg(feature = "dim3")]
+            composite: Default::default(),
             root_is_dynamic: false,
             self_contacts_enabled,
             couplings: Vec::new(),
@@ -952,7 +970,12 @@ impl Multibody {
         }
     }
 
-    pub(crate) fn update_mass_matrix(&mut self, dt: Real, bodies: &RigidBodySet) {
+    /// Builds the joint-space mass matrix and the one the free accelerations use (with the
+    /// semi-implicit gyroscopic and Coriolis terms), and factors both. With `composite` (3D
+    /// only; `IntegrationParameters::multibody_composite_mass_matrix`) the link sums are
+    /// formed from composite inertias up the tree ([`composite`]): the same matrices to
+    /// rounding.
+    pub(crate) fn update_mass_matrix(&mut self, dt: Real, bodies: &RigidBodySet, composite: bool) {
         if self.ndofs == 0 {
             return; // Nothing to do.
         }
@@ -962,8 +985,9 @@ impl Multibody {
             self.augmented_mass = DMatrix::zeros(self.ndofs, self.ndofs);
             self.acc_augmented_mass = DMatrix::zeros(self.ndofs, self.ndofs);
         } else {
-            self.augmented_mass.fill(0.0);
-            self.acc_augmented_mass.fill(0.0);
+            // Plain memsets (nalgebra's `fill` walks an element iterator): the same zeros.
+            self.augmented_mass.as_mut_slice().fill(0.0);
+            self.acc_augmented_mass.as_mut_slice().fill(0.0);
         }
 
         self.augmented_mass_indices.clear();
@@ -1010,6 +1034,13 @@ impl Multibody {
                 for k in link.assembly_id..link.assembly_id + link.joint.ndofs() {
                     self.augmented_mass_indices.keep(k);
                 }
+            }
+
+            // The composite assembly forms this link's Coriolis terms and its share of both
+            // matrices itself, after this loop.
+            #[cfg(feature = "dim3")]
+            if composite {
+                continue;
             }
 
             // The body Jacobian is zero outside the link's ancestor DoFs (6 + 3 of 18 for a
@@ -1233,6 +1264,13 @@ impl Multibody {
             }
         }
 
+        #[cfg(feature = "dim3")]
+        if composite {
+            self.add_composite_mass_matrices(dt, bodies);
+        }
+        #[cfg(feature = "dim2")]
+        let _ = composite;
+
         /*
          * Damping and armature.
          *
@@ -1295,6 +1333,52 @@ impl Multibody {
         };
         self.acc_inv_augmented_mass = LU::new(effective_block(&self.acc_augmented_mass));
         self.inv_augmented_mass = LU::new(effective_block(&self.augmented_mass));
+        self.update_unit_solutions(effective_dim);
+    }
+
+    /// Solves `inv_augmented_mass` once for the unit vector of every DoF with joint
+    /// friction. Each such DoF emits a friction row at every substep (and a limit row when
+    /// its limit is active), each needing `M⁻¹ e_dof`; with the mass matrix built once per
+    /// step (`multibody_mass_matrix_every_substep = false`) the later substeps' rows would
+    /// solve the same system again. The columns are the very numbers those solves give (the
+    /// same solve of the same right-hand side), so the rows are unchanged to the bit.
+    fn update_unit_solutions(&mut self, effective_dim: usize) {
+        let n = self.ndofs;
+        if self.unit_solutions.nrows() != n {
+            self.unit_solutions = DMatrix::zeros(n, n);
+        }
+        self.unit_solution_ready.clear();
+        self.unit_solution_ready.resize(n, false);
+        if effective_dim != n {
+            // Kinematic DoFs: the factored block is smaller; the rows solve for themselves.
+            return;
+        }
+        for dof in 0..n {
+            if self.frictions[dof] > 0.0 {
+                let mut column = self.unit_solutions.column_mut(dof);
+                column.fill(0.0);
+                column[dof] = 1.0;
+                self.inv_augmented_mass.solve_mut(&mut column);
+                self.unit_solution_ready[dof] = true;
+            }
+        }
+    }
+
+    /// Writes `M⁻¹ e_dof` into `out` (length `ndofs`): the column solved when the matrix was
+    /// factored if there is one, else the solve itself, `out` set to `e_dof` first, as the
+    /// joint rows did.
+    pub(crate) fn solve_augmented_mass_unit(
+        &self,
+        dof: usize,
+        out: &mut na::DVectorViewMut<'_, Real>,
+    ) {
+        if self.unit_solution_ready.get(dof).copied().unwrap_or(false) {
+            out.copy_from(&self.unit_solutions.column(dof));
+        } else {
+            out.fill(0.0);
+            out[dof] = 1.0;
+            self.inv_augmented_mass.solve_mut(out);
+        }
     }
 
     /// Per-DoF inverse joint-space inertia `diag(M⁻¹)` at the current configuration, where `M`
@@ -1307,7 +1391,7 @@ impl Multibody {
         // so `ndofs` is final, then assemble `M`. `dt = 0` drops the `dt·damping` and
         // `dt²·stiffness` diagonal terms, leaving exactly `M + armature`.
         self.forward_kinematics(bodies, false);
-        self.update_mass_matrix(0.0, bodies);
+        self.update_mass_matrix(0.0, bodies, false);
 
         let n = self.ndofs;
         let mut out = DVector::zeros(n);
@@ -2248,6 +2332,89 @@ mod test {
             vec,
             DVector::from(vec![0.0, 1.0, 0.0, 0.0, 0.0, 5.0, 6.0, 0.0, 8.0, 0.0])
         );
+    }
+
+    /// The composite-inertia assembly gives both joint-space matrices of a tumbling branched
+    /// multibody (a free base, two legs of two hinges and a fixed foot each, offset centres
+    /// of mass, anisotropic inertias) as the per-link sums do, to rounding.
+    #[test]
+    #[cfg(feature = "dim3")]
+    fn composite_mass_matrices_match_the_link_sums() {
+        use crate::prelude::*;
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        let body = |world: &mut PhysicsWorld, x: Real, y: Real, mass: Real| {
+            let com = Vector::new(0.1 * mass, -0.05, 0.03 * x);
+            let inertia = Vector::new(0.02, 0.05, 0.08) * mass;
+            world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .translation(Vector::new(x, y, 0.0))
+                    .additional_mass_properties(MassProperties::new(com, mass, inertia)),
+            )
+        };
+        let base = body(&mut world, 0.0, 3.0, 6.0);
+        for side in [-1.0, 1.0] {
+            let upper = body(&mut world, side * 0.5, 3.0, 1.5);
+            let lower = body(&mut world, side * 1.0, 3.0, 0.7);
+            let foot = body(&mut world, side * 1.3, 3.0, 0.1);
+            let hinge = |axis: Vector, anchor: Vector| {
+                RevoluteJointBuilder::new(axis).local_anchor2(anchor)
+            };
+            world.insert_multibody_joint(
+                base,
+                upper,
+                hinge(Vector::new(0.0, 0.0, 1.0), Vector::new(-side * 0.5, 0.0, 0.0)),
+            );
+            world.insert_multibody_joint(
+                upper,
+                lower,
+                hinge(
+                    Vector::new(1.0, 0.0, 1.0).normalize(),
+                    Vector::new(-side * 0.5, 0.1, 0.0),
+                ),
+            );
+            world.insert_multibody_joint(
+                lower,
+                foot,
+                FixedJointBuilder::new().local_anchor2(Vector::new(-side * 0.3, 0.0, 0.0)),
+            );
+        }
+        let link = *world
+            .multibody_joints
+            .rigid_body_link(base)
+            .expect("a multibody");
+        let multibody = world
+            .multibody_joints
+            .get_multibody_mut(link.multibody)
+            .expect("multibody");
+        for (k, v) in multibody.generalized_velocity_mut().iter_mut().enumerate() {
+            *v = 0.5 + 0.3 * k as Real;
+        }
+        // A generic pose: tumbled and bent for a while.
+        for _ in 0..50 {
+            world.step();
+        }
+        let dt = world.integration_parameters.dt;
+        let multibody = world
+            .multibody_joints
+            .get_multibody_mut(link.multibody)
+            .expect("multibody");
+        assert_eq!(multibody.ndofs(), 10, "a free base and four hinges");
+        multibody.forward_kinematics(&world.bodies, false);
+        multibody.update_velocities(&mut world.bodies);
+        multibody.update_mass_matrix(dt, &world.bodies, false);
+        let (plain, acc) = (
+            multibody.augmented_mass.clone(),
+            multibody.acc_augmented_mass.clone(),
+        );
+        multibody.update_mass_matrix(dt, &world.bodies, true);
+        let coriolis = &acc - &plain;
+        assert!(coriolis.amax() > 1e-4, "the Coriolis terms are exercised: {coriolis}");
+        let scale = plain.amax();
+        let plain_error = (&multibody.augmented_mass - &plain).amax();
+        let acc_error = (&multibody.acc_augmented_mass - &acc).amax();
+        assert!(plain_error < 1e-5 * scale, "{plain_error} of {scale}");
+        assert!(acc_error < 1e-5 * scale, "{acc_error} of {scale}");
     }
 
     #[test]

@@ -36,10 +36,10 @@ pub fn unit_joint_limit_constraint(
     jacobians.rows_mut(*j_id, ndofs * 2).fill(0.0);
     let lhs = if min_enabled || max_enabled {
         jacobians[dof_j_id] = 1.0;
-        jacobians[dof_j_id + ndofs] = 1.0;
-        multibody
-            .inv_augmented_mass()
-            .solve_mut(&mut jacobians.rows_mut(*j_id + ndofs, ndofs));
+        multibody.solve_augmented_mass_unit(
+            dof_id + link.assembly_id,
+            &mut jacobians.rows_mut(*j_id + ndofs, ndofs),
+        );
         jacobians[dof_j_id + ndofs] // = J^t * M^-1 J
     } else {
         // Inside its limits the row's impulse bounds are [-0, 0]: the solver clamps its
@@ -105,10 +105,10 @@ pub fn unit_joint_friction_constraint(
     let dof_j_id = *j_id + dof_id + link.assembly_id;
     jacobians.rows_mut(*j_id, ndofs * 2).fill(0.0);
     jacobians[dof_j_id] = 1.0;
-    jacobians[dof_j_id + ndofs] = 1.0;
-    multibody
-        .inv_augmented_mass()
-        .solve_mut(&mut jacobians.rows_mut(*j_id + ndofs, ndofs));
+    multibody.solve_augmented_mass_unit(
+        dof_id + link.assembly_id,
+        &mut jacobians.rows_mut(*j_id + ndofs, ndofs),
+    );
 
     let lhs = jacobians[dof_j_id + ndofs]; // = J^t * M^-1 J
     let max_impulse = friction * params.dt;

@@ -106,7 +106,11 @@ impl VelocitySolver {
                 .get_multibody_mut_internal(link.multibody)
                 .unwrap();
             multibody.update_velocities(bodies);
-            multibody.update_mass_matrix(params.dt, bodies);
+            multibody.update_mass_matrix(
+                params.dt,
+                bodies,
+                params.multibody_composite_mass_matrix,
+            );
             multibody.update_acceleration(params.dt, bodies);
 
             let mut solver_vels_incr = self
@@ -145,7 +149,11 @@ impl VelocitySolver {
             if !is_last_substep {
                 multibody.update_velocities(bodies);
                 if params.multibody_mass_matrix_every_substep {
-                    multibody.update_mass_matrix(params.dt, bodies);
+                    multibody.update_mass_matrix(
+                        params.dt,
+                        bodies,
+                        params.multibody_composite_mass_matrix,
+                    );
                 }
                 multibody.update_acceleration(params.dt, bodies);
 
