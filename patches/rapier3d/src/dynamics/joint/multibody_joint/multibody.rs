@@ -1354,7 +1354,7 @@ impl Multibody {
             return;
         }
         for dof in 0..n {
-            if self.frictions[dof] > 0.0 {
+            if self.frictions.get(dof).is_some_and(|f| *f > 0.0) {
                 let mut column = self.unit_solutions.column_mut(dof);
                 column.fill(0.0);
                 column[dof] = 1.0;

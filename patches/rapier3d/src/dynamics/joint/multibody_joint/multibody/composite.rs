@@ -32,15 +32,14 @@ use crate::utils::{
 };
 use na::{Matrix3, SMatrix, SVector, Vector3};
 
+type Spatial = SMatrix<Real, SPATIAL_DIM, SPATIAL_DIM>;
+/// A twist or a wrench: linear then angular part.
+type Twist = [Real; SPATIAL_DIM];
+
 /// A six-term dot product, written out (nalgebra's generic `dot` checks for blocks of eight).
 fn dot6(a: &Twist, b: &Twist) -> Real {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
-
-
-type Spatial = SMatrix<Real, SPATIAL_DIM, SPATIAL_DIM>;
-/// A twist or a wrench: linear then angular part.
-type Twist = [Real; SPATIAL_DIM];
 
 /// Workspace of the composite assembly, reused from one call to the next.
 #[derive(Clone, Debug, Default)]
@@ -60,17 +59,12 @@ pub(super) struct CompositeWorkspace {
     lever: Vec<Vector3<Real>>,
 }
 
-/// `d × x` as a matrix.
-fn cross_matrix(d: &Vector3<Real>) -> Matrix3<Real> {
-    Matrix3::new(0.0, -d.z, d.y, d.z, 0.0, -d.x, -d.y, d.x, 0.0)
-}
-
 /// The spatial inertia about the reference point of a body with per-axis mass `mass` and
 /// inertia tensor `inertia` (world frame) whose centre of mass lies at `d` from it: `Xᵀ
 /// diag(m, I) X` with `X = [1, -[d]x; 0, 1]`, which maps a twist at the reference point to
 /// the velocities of the centre of mass.
 fn spatial_inertia(mass: &Vector3<Real>, inertia: &Matrix3<Real>, d: &Vector3<Real>) -> Spatial {
-    let cross = cross_matrix(d);
+    let cross = d.cross_matrix();
     let m = Matrix3::from_diagonal(mass);
     let m_cross = m * cross;
     let mut out = Spatial::zeros();
