@@ -256,7 +256,7 @@ mod tests {
         // A slower walk lasts longer; a granular replay outweighs every rigid run.
         assert!(cost("walk-a00.0-v0.10") > cost("walk-a00.0-v0.30"));
         assert!(cost("granular-") > 10.0 * cost("walk-a00.0-v0.10"));
-        // The belly creeps on level ground and slides away on a steep ramp: 26.7 s against
+        // The belly creeps on level ground and slides away on a steep ramp: 28.7 s against
         // 3.1 s of window in the default sweep, and more friction holds it back.
         assert!(cost("slide-a00.0-mu0.60") > 5.0 * cost("slide-a35.0-mu0.60"));
         assert!(cost("slide-a10.0-mu0.80") > 1.5 * cost("slide-a10.0-mu0.40"));
