@@ -88,9 +88,11 @@ pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
     // 2026-12-17), about 30 wall seconds per simulated second.
     const REPLAY_S_PER_S: f64 = 30.0;
     const REGOLITH_FACTOR: f64 = 1.15;
-    // The rigid sliding run (a replay re-simulates its own first, and replays its window).
+    // The rigid sliding run of `slide_time` simulated seconds (a replay re-simulates its own
+    // first, and replays its window).
     let slide_time = || SLIDE_LEAD_IN_S + expected_slide_window(config, run);
-    let rigid_slide = || slide_time() * SLIDE_S_PER_S_PER_SUBSTEP * config.slide.substeps as f64;
+    let rigid_slide =
+        |slide_time: f64| slide_time * SLIDE_S_PER_S_PER_SUBSTEP * config.slide.substeps as f64;
     // A run on regolith: the soil's forces on top of the rigid run's step (the regolith
     // block costs 1.15 times the rigid grid it repeats, BENCHMARKS.md).
     let ground = match run.setup.terrain {
@@ -103,12 +105,13 @@ pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
             let substep_factor = 0.4 + 0.6 * config.walk.substeps as f64;
             (WALK_LEAD_IN_S + window) * WALK_S_PER_S * substep_factor * ground
         }
-        Mode::Slide => rigid_slide() * ground,
+        Mode::Slide => rigid_slide(slide_time()) * ground,
         Mode::SlideGranular => {
             // Moving particles scale with the robot's footprint over the particle's area.
             let d = config.granular.bed.particle_diameter;
             let particle_factor = (0.02 / d).powi(2);
-            rigid_slide() + slide_time() * REPLAY_S_PER_S * particle_factor
+            let slide_time = slide_time();
+            rigid_slide(slide_time) + slide_time * REPLAY_S_PER_S * particle_factor
         }
     }
 }

@@ -144,6 +144,17 @@ fn gemv_tr_on_dofs(
     }
 }
 
+/// The derivative of a body's gyroscopic torque `ω × Iω` with respect to `ω` (world frame,
+/// `inertia` its world inertia tensor), which both mass-matrix assemblies add, times `dt`,
+/// to the inertia the free accelerations use.
+#[cfg(feature = "dim3")]
+fn gyroscopic_derivative(
+    rb: &crate::dynamics::RigidBody,
+    inertia: crate::math::Matrix,
+) -> crate::math::Matrix {
+    rb.vels.angvel.gcross_matrix() * inertia - (inertia * rb.vels.angvel).gcross_matrix()
+}
+
 /// A holonomic coupling between two generalized coordinates of a single
 /// [`Multibody`], `q2 = coeff · q1 + offset`, enforced as a velocity-level
 /// equality constraint. This is how MuJoCo's `<equality><joint>` (a polynomial
@@ -1012,10 +1023,6 @@ impl Multibody {
 
         for i in 0..self.links.len() {
             let link = &self.links[i];
-            let rb = &bodies[link.rigid_body];
-            let rb_mass = rb.mprops.effective_mass();
-            let rb_inertia = rb.mprops.effective_angular_inertia().into_matrix();
-            let body_jacobian = &self.body_jacobians[i];
 
             // NOTE: the mass matrix index reordering operates on the assumption that the assembly
             //       ids are traversed in order. This assert is here to ensure the assumption always
@@ -1042,6 +1049,11 @@ impl Multibody {
             if composite {
                 continue;
             }
+
+            let rb = &bodies[link.rigid_body];
+            let rb_mass = rb.mprops.effective_mass();
+            let rb_inertia = rb.mprops.effective_angular_inertia().into_matrix();
+            let body_jacobian = &self.body_jacobians[i];
 
             // The body Jacobian is zero outside the link's ancestor DoFs (6 + 3 of 18 for a
             // quadruped's calf): every product below skips those columns.
@@ -1172,8 +1184,7 @@ impl Multibody {
              */
             #[cfg(feature = "dim3")]
             {
-                let gyroscopic_matrix = rb.vels.angvel.gcross_matrix() * rb_inertia
-                    - (rb_inertia * rb.vels.angvel).gcross_matrix();
+                let gyroscopic_matrix = gyroscopic_derivative(rb, rb_inertia);
                 let mut augmented_inertia = rb_inertia;
                 augmented_inertia += gyroscopic_matrix * dt;
                 let mass = vect_to_na(rb_mass);

@@ -177,8 +177,7 @@ impl Multibody {
             let d = ws.lever[i];
             let mass = vect_to_na(rb.mprops.effective_mass());
             let rb_inertia = rb.mprops.effective_angular_inertia().into_matrix();
-            let gyroscopic = rb.vels.angvel.gcross_matrix() * rb_inertia
-                - (rb_inertia * rb.vels.angvel).gcross_matrix();
+            let gyroscopic = super::gyroscopic_derivative(rb, rb_inertia);
             let inertia = mat_to_na(rb_inertia);
             ws.inertia[i] = spatial_inertia(&mass, &inertia, &d);
             ws.gyroscopic_dt[i] = mat_to_na(gyroscopic * dt);
