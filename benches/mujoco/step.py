@@ -16,7 +16,12 @@ downhill at about 10 mm/s (friction 1.0 against tan 20deg = 0.36), which the san
 reports as foot drift. --noslip N adds MuJoCo's noslip post-solver (N iterations), which
 stops the creep at extra cost; the default 0 is MuJoCo's own default.
 
-Usage: step.py [--steps N] [--noslip N] [--check]
+--actuator-pd computes the same PD inside MuJoCo instead (each joint's actuator with gain kp
+and affine bias -kp q - kd qdot, the control being the target angle) and times
+`mj_step(m, d, nstep)`, so that no Python runs between steps: MuJoCo's engine alone. The
+default (PD in Python every step) is the comparison issue #14 defined.
+
+Usage: step.py [--steps N] [--noslip N] [--actuator-pd] [--check]
 Prints `mujoco_step_us=<us>` on a line of its own, then the MuJoCo version and a sanity line.
 """
 
@@ -52,7 +57,7 @@ def urdf_dynamics(path):
     return out
 
 
-def build(noslip_iterations=0):
+def build(noslip_iterations=0, actuator_pd=False):
     """Compiles the scene; returns (model, importer's own (damping, frictionloss, armature))."""
     spec = mujoco.MjSpec.from_file(str(URDF))
     # The URDF writes the mesh as a bare file name beside it; point meshdir at assets/ so
@@ -70,8 +75,15 @@ def build(noslip_iterations=0):
         j.armature = armature
         # Joint range and actfrcrange (+-effort) come from <limit>; glissade clamps its
         # torques to the same effort limits, so both are kept.
-        spec.add_actuator(name=j.name, target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                          gear=[1, 0, 0, 0, 0, 0], ctrllimited=mujoco.mjtLimited.mjLIMITED_FALSE)
+        actuator = spec.add_actuator(name=j.name, target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                                     gear=[1, 0, 0, 0, 0, 0],
+                                     ctrllimited=mujoco.mjtLimited.mjLIMITED_FALSE)
+        if actuator_pd:
+            # force = kp ctrl - kp q - kd qdot: the PD, with the target angle as the control.
+            actuator.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+            actuator.gainprm[0] = KP
+            actuator.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+            actuator.biasprm[0:3] = [0.0, -KP, -KD]
 
     spec.body("trunk").add_freejoint(name="root")
     spec.body("trunk").pos = [0.0, 0.0, START_HEIGHT]
@@ -96,10 +108,12 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--steps", type=int, default=20000, help="timed steps (default 20000)")
     ap.add_argument("--noslip", type=int, default=0, help="noslip iterations (default 0, MuJoCo's)")
+    ap.add_argument("--actuator-pd", action="store_true",
+                    help="the PD as MuJoCo actuators, steps timed in one mj_step(nstep) call")
     ap.add_argument("--check", action="store_true", help="print settled height and contact forces vs weight")
     args = ap.parse_args()
 
-    m, imported = build(args.noslip)
+    m, imported = build(args.noslip, args.actuator_pd)
     d = mujoco.MjData(m)
 
     # Hinge joints in actuator order (actuator i drives joint i's DoF).
@@ -113,24 +127,30 @@ def main():
     feet = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot_0") for leg in LEGS])
     assert (feet >= 0).all(), "foot geoms not found"
 
-    def step():
+    def python_pd_step():
         d.ctrl[:] = KP * (q_target - d.qpos[qadr]) - KD * d.qvel[vadr]
         mujoco.mj_step(m, d)
 
-    for _ in range(SETTLE_STEPS):
-        step()
+    def run(steps):
+        if args.actuator_pd:
+            d.ctrl[:] = q_target
+            mujoco.mj_step(m, d, nstep=steps)
+        else:
+            for _ in range(steps):
+                python_pd_step()
 
+    run(SETTLE_STEPS)
     feet_before = d.geom_xpos[feet].copy()
     t0 = time.perf_counter()
-    for _ in range(args.steps):
-        step()
+    run(args.steps)
     elapsed = time.perf_counter() - t0
     drift = np.linalg.norm(d.geom_xpos[feet] - feet_before, axis=1).max()
 
     print(f"mujoco_step_us={elapsed / args.steps * 1e6:.2f}")
     print(f"mujoco_version={mujoco.__version__} solver={mujoco.mjtSolver(m.opt.solver).name} "
           f"cone={mujoco.mjtCone(m.opt.cone).name} integrator={mujoco.mjtIntegrator(m.opt.integrator).name} "
-          f"noslip_iterations={m.opt.noslip_iterations} steps={args.steps}")
+          f"noslip_iterations={m.opt.noslip_iterations} steps={args.steps} "
+          f"pd={'mujoco-actuators' if args.actuator_pd else 'python'}")
     foot_contacts = sum(1 for c in d.contact[:d.ncon] if c.geom1 in feet or c.geom2 in feet)
     print(f"sanity: ncon={d.ncon} foot_contacts={foot_contacts} trunk_height_m={d.qpos[2]:.4f} "
           f"max_foot_drift_mm={drift * 1e3:.3f} ({drift / (args.steps * DT) * 1e3:.2f} mm/s) "

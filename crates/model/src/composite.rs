@@ -95,14 +95,10 @@ pub fn placed_links(model: &RobotModel, q: &[f64; NUM_JOINTS]) -> Vec<PlacedLink
     for leg in Leg::ALL {
         let k = leg.joint_index(LegJoint::Haa);
         let frames = leg_link_frames(model, leg, &[q[k], q[k + 1], q[k + 2]]);
-        for (p, (part, (origin, rotation))) in ["hip", "thigh", "calf", "foot"]
-            .iter()
-            .zip(frames)
-            .enumerate()
-        {
+        for (p, (origin, rotation)) in frames.into_iter().enumerate() {
             add(
                 1 + 4 * leg.index() + p,
-                find(&format!("{}_{part}", leg.name())),
+                model.leg_part(leg, p),
                 origin,
                 rotation,
             );

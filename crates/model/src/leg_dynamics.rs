@@ -9,39 +9,43 @@ use crate::composite::leg_link_frames;
 use crate::leg::Leg;
 use crate::robot_model::RobotModel;
 
-/// Mass, centre of mass (base frame) and rotated inertia of the leg's links at `q`, with
-/// the joint index each link moves with (0 hip, 1 thigh, 2 calf and foot).
-fn leg_links(
-    model: &RobotModel,
-    leg: Leg,
-    q: &[f64; 3],
-) -> Vec<(usize, f64, Vector3<f64>, Matrix3<f64>)> {
-    let frames = leg_link_frames(model, leg, q);
-    let mut out = Vec::with_capacity(4);
-    for (k, part) in ["hip", "thigh", "calf", "foot"].iter().enumerate() {
-        let name = format!("{}_{part}", leg.name());
-        if let Some(link) = model.links().iter().find(|l| l.name == name) {
-            let (origin, rotation) = frames[k];
-            let r = rotation.matrix();
-            out.push((
-                k.min(2),
-                link.mass,
-                origin + r * link.com,
-                r * link.inertia * r.transpose(),
-            ));
-        }
-    }
-    out
+/// One link of a leg placed at `q`: the joint index it moves with (0 hip, 1 thigh, 2 calf
+/// and foot), its mass, its centre of mass (base frame) and its inertia in base axes.
+type PlacedLegLink = (usize, f64, Vector3<f64>, Matrix3<f64>);
+
+/// A leg at `q`: its joint axes (base frame, origin and direction) and its links with mass.
+/// The link frames are computed once for both.
+struct PlacedLeg {
+    axes: [(Vector3<f64>, Vector3<f64>); 3],
+    links: [Option<PlacedLegLink>; 4],
 }
 
-/// Joint axes (base frame) and positions of the three joints at `q`.
-fn joint_axes(model: &RobotModel, leg: Leg, q: &[f64; 3]) -> [(Vector3<f64>, Vector3<f64>); 3] {
-    let frames = leg_link_frames(model, leg, q);
-    [
-        (frames[0].0, frames[0].1 * Vector3::x()),
-        (frames[1].0, frames[1].1 * Vector3::y()),
-        (frames[2].0, frames[2].1 * Vector3::y()),
-    ]
+impl PlacedLeg {
+    fn new(model: &RobotModel, leg: Leg, q: &[f64; 3]) -> Self {
+        let frames = leg_link_frames(model, leg, q);
+        let axes = [
+            (frames[0].0, frames[0].1 * Vector3::x()),
+            (frames[1].0, frames[1].1 * Vector3::y()),
+            (frames[2].0, frames[2].1 * Vector3::y()),
+        ];
+        let links = std::array::from_fn(|k| {
+            model.leg_part(leg, k).map(|link| {
+                let (origin, rotation) = frames[k];
+                let r = rotation.matrix();
+                (
+                    k.min(2),
+                    link.mass,
+                    origin + r * link.com,
+                    r * link.inertia * r.transpose(),
+                )
+            })
+        });
+        Self { axes, links }
+    }
+
+    fn links(&self) -> impl Iterator<Item = &PlacedLegLink> {
+        self.links.iter().flatten()
+    }
 }
 
 /// Linear and angular Jacobians of a link moved by joints `0..=last`, at point `p`.
@@ -61,10 +65,10 @@ fn link_jacobians(
 
 /// Joint-space mass matrix of `leg` at `q`, kg m^2.
 pub fn leg_mass_matrix(model: &RobotModel, leg: Leg, q: &[f64; 3]) -> Matrix3<f64> {
-    let axes = joint_axes(model, leg, q);
+    let placed = PlacedLeg::new(model, leg, q);
     let mut m = Matrix3::zeros();
-    for (last, mass, com, inertia) in leg_links(model, leg, q) {
-        let (jv, jw) = link_jacobians(&axes, last, &com);
+    for &(last, mass, com, inertia) in placed.links() {
+        let (jv, jw) = link_jacobians(&placed.axes, last, &com);
         m += mass * jv.transpose() * jv + jw.transpose() * inertia * jw;
     }
     m
@@ -77,10 +81,10 @@ pub fn leg_gravity_torque(
     q: &[f64; 3],
     gravity_base: &Vector3<f64>,
 ) -> Vector3<f64> {
-    let axes = joint_axes(model, leg, q);
+    let placed = PlacedLeg::new(model, leg, q);
     let mut tau = Vector3::zeros();
-    for (last, mass, com, _) in leg_links(model, leg, q) {
-        let (jv, _) = link_jacobians(&axes, last, &com);
+    for &(last, mass, com, _) in placed.links() {
+        let (jv, _) = link_jacobians(&placed.axes, last, &com);
         tau -= jv.transpose() * (mass * gravity_base);
     }
     tau
@@ -123,8 +127,8 @@ mod tests {
             assert!(m.symmetric_eigenvalues().iter().all(|&e| e > 0.0));
             // g(q) = dV/dq with V = -sum m_i g . c_i(q): check by central differences.
             let potential = |q: &[f64; 3]| -> f64 {
-                leg_links(&model, leg, q)
-                    .iter()
+                PlacedLeg::new(&model, leg, q)
+                    .links()
                     .map(|(_, mass, com, _)| -mass * g.dot(com))
                     .sum()
             };
@@ -153,15 +157,16 @@ mod tests {
         let h = 1e-6;
         let step = |s: f64| [q[0] + s * qdot[0], q[1] + s * qdot[1], q[2] + s * qdot[2]];
         let (ahead, behind) = (
-            leg_links(&model, Leg::LF, &step(h)),
-            leg_links(&model, Leg::LF, &step(-h)),
+            PlacedLeg::new(&model, Leg::LF, &step(h)),
+            PlacedLeg::new(&model, Leg::LF, &step(-h)),
         );
-        let axes = joint_axes(&model, Leg::LF, &q);
+        let placed = PlacedLeg::new(&model, Leg::LF, &q);
         let mut kinetic = 0.0;
-        for (i, (last, mass, _, inertia)) in leg_links(&model, Leg::LF, &q).into_iter().enumerate()
+        for ((&(last, mass, _, inertia), ahead), behind) in
+            placed.links().zip(ahead.links()).zip(behind.links())
         {
-            let v = (ahead[i].2 - behind[i].2) / (2.0 * h);
-            let (_, jw) = link_jacobians(&axes, last, &Vector3::zeros());
+            let v = (ahead.2 - behind.2) / (2.0 * h);
+            let (_, jw) = link_jacobians(&placed.axes, last, &Vector3::zeros());
             let w = jw * qdot;
             kinetic += 0.5 * mass * v.norm_squared() + 0.5 * w.dot(&(inertia * w));
         }

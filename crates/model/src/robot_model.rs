@@ -19,6 +19,9 @@ pub const TRUNK_LINK: &str = "trunk";
 /// Name of the belly-shell link, fixed under the trunk.
 pub const SHELL_LINK: &str = "belly_shell";
 
+/// The links of a leg from the trunk outwards; a leg's link is named `<leg>_<part>`.
+pub const LEG_PARTS: [&str; 4] = ["hip", "thigh", "calf", "foot"];
+
 const EMBEDDED_URDF: &str = include_str!("../../../assets/aliengo.urdf");
 const EMBEDDED_SHELL: &[u8] = include_bytes!("../../../assets/belly_shell.obj");
 
@@ -44,6 +47,9 @@ pub struct RobotModel {
     velocity_limits: [f64; NUM_JOINTS],
     joint_dynamics: [JointDynamics; NUM_JOINTS],
     links: Vec<LinkInertia>,
+    /// Per leg and part (in [`LEG_PARTS`] order), the index of its entry in `links`: looked
+    /// up once here, since the walker's torque layer places every leg's links at every tick.
+    leg_parts: [[Option<usize>; 4]; 4],
     foot_radius: f64,
     shell_origin: Vector3<f64>,
     shell_points: Vec<Vector3<f64>>,
@@ -104,6 +110,12 @@ impl RobotModel {
         let legs: [LegGeometry; 4] = legs
             .try_into()
             .map_err(|_| ModelError::Parse("leg count".into()))?;
+        let leg_parts = Leg::ALL.map(|leg| {
+            LEG_PARTS.map(|part| {
+                let name = format!("{}_{part}", leg.name());
+                links.iter().position(|l| l.name == name)
+            })
+        });
         Ok(Self {
             description,
             legs,
@@ -111,6 +123,7 @@ impl RobotModel {
             velocity_limits,
             joint_dynamics,
             links,
+            leg_parts,
             foot_radius: foot_radius.unwrap_or_default(),
             shell_origin,
             shell_points,
@@ -168,6 +181,12 @@ impl RobotModel {
     /// Mass properties of every link.
     pub fn links(&self) -> &[LinkInertia] {
         &self.links
+    }
+
+    /// The mass properties of `leg`'s link `part` (an index into [`LEG_PARTS`]), if the URDF
+    /// has that link.
+    pub fn leg_part(&self, leg: Leg, part: usize) -> Option<&LinkInertia> {
+        self.leg_parts[leg.index()][part].map(|i| &self.links[i])
     }
 
     /// Total mass of the robot, belly shell included, kg.

@@ -136,6 +136,16 @@ fn actuated_joints(physics: &PhysicsWorld, loaded: &Loaded) -> Result<ActuatedJo
     Ok((links, bodies))
 }
 
+/// The robot's colliders touch everything but each other. Self-contacts are off for the
+/// multibody anyway (`DISABLE_SELF_CONTACTS`), but the narrow phase found that out anew at
+/// every step for each of the robot's overlapping collider pairs (about 45 of the 63 pairs
+/// of a standing robot); the broad phase never makes a pair its collision groups exclude.
+const ROBOT_COLLISION_GROUPS: InteractionGroups = InteractionGroups::new(
+    Group::GROUP_1,
+    Group::ALL.difference(Group::GROUP_1),
+    InteractionTestMode::And,
+);
+
 /// Inserts the robot of `model` into `physics`.
 pub(crate) fn insert_robot(
     physics: &mut PhysicsWorld,
@@ -152,6 +162,12 @@ pub(crate) fn insert_robot(
         .map(|l| l.multibody)
         .ok_or_else(|| WorldError::Assembly("the trunk is not part of a multibody".into()))?;
     let (joint_links, joint_bodies) = actuated_joints(physics, &loaded)?;
+    let robot_colliders = loaded.links.iter().flat_map(|l| l.2.iter()).copied();
+    for handle in robot_colliders.chain([shell]) {
+        if let Some(collider) = physics.colliders.get_mut(handle) {
+            collider.set_collision_groups(ROBOT_COLLISION_GROUPS);
+        }
+    }
     let mut feet = [shell; 4];
     for leg in Leg::ALL {
         let foot = &loaded.link(&format!("{}_foot", leg.name()))?.2;
