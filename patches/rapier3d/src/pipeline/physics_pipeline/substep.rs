@@ -433,10 +433,13 @@ impl PhysicsPipeline {
         soft_bodies.island_events = sb_events;
         self.counters.stages.user_changes.pause();
 
-        // TODO: do this only on user-change.
+        // Only on a change since the last pass (the last substep's, usually): otherwise the
+        // pass would recompute the same poses and Jacobians (patch item 6).
         // TODO: do we want some kind of automatic inverse kinematics?
         for multibody in &mut multibody_joints.multibodies {
-            multibody.1.forward_kinematics(bodies, true);
+            if !multibody.1.kinematics_inputs_unchanged(bodies) {
+                multibody.1.forward_kinematics(bodies, true);
+            }
             multibody
                 .1
                 .update_rigid_bodies_internal(bodies, true, false, false);

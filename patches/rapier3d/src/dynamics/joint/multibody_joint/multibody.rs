@@ -23,6 +23,7 @@ use crate::prelude::{GenericJoint, RigidBody};
 
 #[cfg(feature = "dim3")]
 mod composite;
+mod kinematics_inputs;
 
 #[repr(C)]
 #[derive(Copy, Clone, Debug, Default)]
@@ -49,7 +50,6 @@ fn concat_rb_mass_matrix(mass: Vector, inertia: Real) -> SMatrix<Real, SPATIAL_D
     result[(2, 2)] = inertia;
     result
 }
-
 
 /// `m[ranges, ranges] += jᵀ · mid · j` restricted to the columns of `j` listed in `ranges`,
 /// where every other column of `j` is zero. It performs, element for element, the same
@@ -246,6 +246,13 @@ pub struct Multibody {
     #[cfg(feature = "dim3")]
     #[cfg_attr(feature = "serde-serialize", serde(skip))]
     composite: composite::CompositeWorkspace,
+    /// The inputs of the last forward-kinematics pass, link by link (see
+    /// `kinematics_inputs.rs`); empty until the first pass, and after deserialization.
+    #[cfg_attr(feature = "serde-serialize", serde(skip))]
+    kinematics_inputs: Vec<kinematics_inputs::LinkKinematicsInput>,
+    /// Workspace of `kinematics_inputs_unchanged`.
+    #[cfg_attr(feature = "serde-serialize", serde(skip))]
+    kinematics_inputs_scratch: Vec<kinematics_inputs::LinkKinematicsInput>,
 }
 impl Default for Multibody {
     fn default() -> Self {
@@ -287,6 +294,8 @@ impl Multibody {
             i_coriolis_dt: Jacobian::zeros(0),
             #[cfg(feature = "dim3")]
             composite: Default::default(),
+            kinematics_inputs: Vec::new(),
+            kinematics_inputs_scratch: Vec::new(),
             root_is_dynamic: false,
             self_contacts_enabled,
             couplings: Vec::new(),
@@ -1064,7 +1073,12 @@ impl Multibody {
             #[cfg(feature = "dim2")]
             {
                 let rb_mass_matrix = concat_rb_mass_matrix(rb_mass, rb_inertia.into());
-                quadform_on_dofs(&mut self.augmented_mass, &rb_mass_matrix, body_jacobian, dofs);
+                quadform_on_dofs(
+                    &mut self.augmented_mass,
+                    &rb_mass_matrix,
+                    body_jacobian,
+                    dofs,
+                );
                 quadform_on_dofs(
                     &mut self.acc_augmented_mass,
                     &rb_mass_matrix,
@@ -1209,7 +1223,8 @@ impl Multibody {
                     // The linear rows are the same in both: the gyroscopic term is angular.
                     let m_j_v = j_v.component_mul(&mass);
                     m_j.fixed_rows_mut::<DIM>(0).copy_from(&m_j_v);
-                    m_j.fixed_rows_mut::<ANG_DIM>(DIM).gemv(1.0, &inertia, &j_w, 0.0);
+                    m_j.fixed_rows_mut::<ANG_DIM>(DIM)
+                        .gemv(1.0, &inertia, &j_w, 0.0);
                     m_g_j.fixed_rows_mut::<DIM>(0).copy_from(&m_j_v);
                     m_g_j
                         .fixed_rows_mut::<ANG_DIM>(DIM)
@@ -1225,7 +1240,11 @@ impl Multibody {
                     );
                     let (m_j, m_g_j, m_c_dt) = (m_j.data.0[0], m_g_j.data.0[0], m_c_dt.data.0[0]);
                     let aug_col = self.augmented_mass.column_mut(col).data.into_slice_mut();
-                    let acc_col = self.acc_augmented_mass.column_mut(col).data.into_slice_mut();
+                    let acc_col = self
+                        .acc_augmented_mass
+                        .column_mut(col)
+                        .data
+                        .into_slice_mut();
                     for (row, j_row) in &self.ancestor_columns {
                         // nalgebra's `dot` of six entries: a plain sum in sequence from zero.
                         let (mut d1, mut d2, mut d3): (Real, Real, Real) = (0.0, 0.0, 0.0);
@@ -1773,6 +1792,7 @@ impl Multibody {
          * Compute body jacobians.
          */
         self.update_body_jacobians();
+        self.keep_kinematics_inputs(bodies);
     }
 
     /// Computes the ids of all the links between the root and the link identified by `link_id`.
@@ -2374,7 +2394,10 @@ mod test {
             world.insert_multibody_joint(
                 base,
                 upper,
-                hinge(Vector::new(0.0, 0.0, 1.0), Vector::new(-side * 0.5, 0.0, 0.0)),
+                hinge(
+                    Vector::new(0.0, 0.0, 1.0),
+                    Vector::new(-side * 0.5, 0.0, 0.0),
+                ),
             );
             world.insert_multibody_joint(
                 upper,
@@ -2420,12 +2443,125 @@ mod test {
         );
         multibody.update_mass_matrix(dt, &world.bodies, true);
         let coriolis = &acc - &plain;
-        assert!(coriolis.amax() > 1e-4, "the Coriolis terms are exercised: {coriolis}");
+        assert!(
+            coriolis.amax() > 1e-4,
+            "the Coriolis terms are exercised: {coriolis}"
+        );
         let scale = plain.amax();
         let plain_error = (&multibody.augmented_mass - &plain).amax();
         let acc_error = (&multibody.acc_augmented_mass - &acc).amax();
         assert!(plain_error < 1e-5 * scale, "{plain_error} of {scale}");
         assert!(acc_error < 1e-5 * scale, "{acc_error} of {scale}");
+    }
+
+    /// The step's opening forward kinematics (patch item 6) is skipped only when nothing it
+    /// reads has changed: a world whose joint was displaced, or whose root body was moved,
+    /// between two steps steps exactly as one where the user ran forward kinematics after the
+    /// change.
+    #[test]
+    #[cfg(feature = "dim3")]
+    fn opening_forward_kinematics_runs_after_every_change() {
+        use crate::prelude::*;
+        let chain = || {
+            let mut world = PhysicsWorld::new();
+            let mut parent = world
+                .insert_body(RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.0, 1.0)));
+            let base = parent;
+            for k in 1..=3 {
+                let link = world.insert_body(
+                    RigidBodyBuilder::dynamic()
+                        .translation(Vector::new(0.4 * k as Real, 0.0, 1.0))
+                        .additional_mass_properties(MassProperties::new(
+                            Vector::new(0.1, 0.02, 0.0),
+                            1.0,
+                            Vector::new(0.01, 0.02, 0.03),
+                        )),
+                );
+                let hinge = RevoluteJointBuilder::new(Vector::new(0.0, 1.0, 0.3).normalize())
+                    .local_anchor2(Vector::new(-0.4, 0.0, 0.0));
+                world.insert_multibody_joint(parent, link, hinge);
+                parent = link;
+            }
+            let handle = world
+                .multibody_joints
+                .rigid_body_link(base)
+                .expect("a multibody")
+                .multibody;
+            for _ in 0..20 {
+                world.step();
+            }
+            (world, handle, base)
+        };
+        let state = |world: &PhysicsWorld, handle: MultibodyIndex| {
+            let mb = world.multibody_joints.get_multibody(handle).expect("mb");
+            let mut out: Vec<Real> = mb.generalized_velocity().iter().copied().collect();
+            for link in mb.links() {
+                let p = link.local_to_world;
+                out.extend([p.translation.x, p.translation.y, p.translation.z]);
+                out.extend([p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w]);
+            }
+            out
+        };
+
+        // Unchanged since the last substep: the pass is skipped, and a forced pass agrees.
+        let (mut world, handle, base) = chain();
+        let mb = world
+            .multibody_joints
+            .get_multibody_mut(handle)
+            .expect("mb");
+        assert!(mb.kinematics_inputs_unchanged(&world.bodies));
+        let kept = state(&world, handle);
+        let mb = world
+            .multibody_joints
+            .get_multibody_mut(handle)
+            .expect("mb");
+        mb.forward_kinematics(&world.bodies, true);
+        assert_eq!(
+            kept,
+            state(&world, handle),
+            "a fresh pass computes what was kept"
+        );
+
+        // A displaced joint, and a moved root body: each makes the step run the pass.
+        let displace = |world: &mut PhysicsWorld| {
+            let mb = world
+                .multibody_joints
+                .get_multibody_mut(handle)
+                .expect("mb");
+            let mut displacement = vec![0.0; mb.ndofs()];
+            displacement[SPATIAL_DIM + 1] = 0.3;
+            mb.apply_displacements(&displacement);
+            mb.kinematics_inputs_unchanged(&world.bodies)
+        };
+        let teleport = |world: &mut PhysicsWorld| {
+            let mut pose = *world.bodies[base].position();
+            pose.translation.z += 0.05;
+            world.bodies[base].set_position(pose, true);
+            let mb = world
+                .multibody_joints
+                .get_multibody_mut(handle)
+                .expect("mb");
+            mb.kinematics_inputs_unchanged(&world.bodies)
+        };
+        let changes: [(&str, &dyn Fn(&mut PhysicsWorld) -> bool); 2] =
+            [("displaced joint", &displace), ("moved root", &teleport)];
+        for (what, change) in changes {
+            let (mut skipped, ..) = chain();
+            let (mut refreshed, ..) = chain();
+            let (mut untouched, ..) = chain();
+            assert!(!change(&mut skipped), "{what}: the change is seen");
+            assert!(!change(&mut refreshed), "{what}: the change is seen");
+            let mb = refreshed
+                .multibody_joints
+                .get_multibody_mut(handle)
+                .expect("mb");
+            mb.forward_kinematics(&refreshed.bodies, true);
+            for world in [&mut skipped, &mut refreshed, &mut untouched] {
+                world.step();
+            }
+            assert_eq!(state(&skipped, handle), state(&refreshed, handle), "{what}");
+            assert_ne!(state(&skipped, handle), state(&untouched, handle), "{what}");
+        }
     }
 
     #[test]

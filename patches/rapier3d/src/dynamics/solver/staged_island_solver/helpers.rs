@@ -106,11 +106,7 @@ impl VelocitySolver {
                 .get_multibody_mut_internal(link.multibody)
                 .unwrap();
             multibody.update_velocities(bodies);
-            multibody.update_mass_matrix(
-                params.dt,
-                bodies,
-                params.multibody_composite_mass_matrix,
-            );
+            multibody.update_mass_matrix(params.dt, bodies, params.multibody_composite_mass_matrix);
             multibody.update_acceleration(params.dt, bodies);
 
             let mut solver_vels_incr = self

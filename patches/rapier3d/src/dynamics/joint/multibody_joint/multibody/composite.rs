@@ -77,7 +77,9 @@ fn spatial_inertia(mass: &Vector3<Real>, inertia: &Matrix3<Real>, d: &Vector3<Re
 }
 
 fn twist(linear: &Vector3<Real>, angular: &Vector3<Real>) -> Twist {
-    [linear.x, linear.y, linear.z, angular.x, angular.y, angular.z]
+    [
+        linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+    ]
 }
 
 impl Multibody {
@@ -155,9 +157,13 @@ impl Multibody {
         let nlinks = self.links.len();
         let ndofs = self.ndofs;
         self.composite.inertia.resize(nlinks, Spatial::zeros());
-        self.composite.gyroscopic_dt.resize(nlinks, Matrix3::zeros());
+        self.composite
+            .gyroscopic_dt
+            .resize(nlinks, Matrix3::zeros());
         self.composite.lever.resize(nlinks, Vector3::zeros());
-        self.composite.coriolis_wrench.resize(nlinks * ndofs, [0.0; SPATIAL_DIM]);
+        self.composite
+            .coriolis_wrench
+            .resize(nlinks * ndofs, [0.0; SPATIAL_DIM]);
         self.composite.twists.resize(ndofs, [0.0; SPATIAL_DIM]);
 
         // Each link's own terms, about the root's centre of mass, and each DoF's twist.
