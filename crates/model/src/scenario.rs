@@ -47,7 +47,7 @@ pub struct ScenarioConfig {
     /// DoFs, the stock engine's way: the same matrices to rounding, 13 % fewer instructions
     /// per physics step (README, "Physics fidelity"; patches/PATCHES.md, item 4). A
     /// configuration written without the field reads `false`, as it ran.
-    #[serde(default = "link_sums_before_the_field")]
+    #[serde(default)]
     pub composite_mass_matrix: bool,
     /// Seed of every random draw of the run.
     pub seed: u64,
@@ -58,11 +58,6 @@ pub struct ScenarioConfig {
     pub terrain: TerrainKind,
     /// The regolith's soil (default `lunar`; used with `terrain = "regolith"`).
     pub soil: SoilPreset,
-}
-
-/// What a scenario written without a `composite_mass_matrix` field ran with.
-fn link_sums_before_the_field() -> bool {
-    false
 }
 
 impl Default for ScenarioConfig {

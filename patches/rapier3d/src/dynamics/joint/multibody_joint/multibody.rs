@@ -250,9 +250,6 @@ pub struct Multibody {
     /// `kinematics_inputs.rs`); empty until the first pass, and after deserialization.
     #[cfg_attr(feature = "serde-serialize", serde(skip))]
     kinematics_inputs: Vec<kinematics_inputs::LinkKinematicsInput>,
-    /// Workspace of `kinematics_inputs_unchanged`.
-    #[cfg_attr(feature = "serde-serialize", serde(skip))]
-    kinematics_inputs_scratch: Vec<kinematics_inputs::LinkKinematicsInput>,
 }
 impl Default for Multibody {
     fn default() -> Self {
@@ -295,7 +292,6 @@ impl Multibody {
             #[cfg(feature = "dim3")]
             composite: Default::default(),
             kinematics_inputs: Vec::new(),
-            kinematics_inputs_scratch: Vec::new(),
             root_is_dynamic: false,
             self_contacts_enabled,
             couplings: Vec::new(),

@@ -10,8 +10,7 @@
 //! body type or pose).
 
 use super::Multibody;
-use crate::alloc_prelude::*;
-use crate::dynamics::{JointAxesMask, RigidBodySet};
+use crate::dynamics::{JointAxesMask, MultibodyLink, RigidBodySet};
 use crate::math::{Pose, Rotation, SpatialVector, Vector};
 
 /// One link's share of the inputs of `Multibody::forward_kinematics`: its place in the tree,
@@ -28,38 +27,40 @@ pub(super) struct LinkKinematicsInput {
     local_com: Option<Vector>,
 }
 
-impl Multibody {
-    /// The inputs forward kinematics reads now, link by link, into `out`.
-    fn write_kinematics_inputs(&self, bodies: &RigidBodySet, out: &mut Vec<LinkKinematicsInput>) {
-        out.clear();
-        out.extend(self.links.iter().map(|link| {
-            LinkKinematicsInput {
-                parent: link.parent_internal_id,
-                assembly_id: link.assembly_id,
-                coords: link.joint.coords,
-                joint_rot: link.joint.joint_rot,
-                local_frame1: link.joint.data.local_frame1,
-                local_frame2: link.joint.data.local_frame2,
-                locked_axes: link.joint.data.locked_axes,
-                local_com: bodies
-                    .get(link.rigid_body)
-                    .map(|rb| rb.mprops.local_mprops.local_com),
-            }
-        }));
+impl LinkKinematicsInput {
+    /// What forward kinematics reads of `link` now.
+    fn of(link: &MultibodyLink, bodies: &RigidBodySet) -> Self {
+        Self {
+            parent: link.parent_internal_id,
+            assembly_id: link.assembly_id,
+            coords: link.joint.coords,
+            joint_rot: link.joint.joint_rot,
+            local_frame1: link.joint.data.local_frame1,
+            local_frame2: link.joint.data.local_frame2,
+            locked_axes: link.joint.data.locked_axes,
+            local_com: bodies
+                .get(link.rigid_body)
+                .map(|rb| rb.mprops.local_mprops.local_com),
+        }
     }
+}
 
+impl Multibody {
     /// Keeps the inputs of the forward-kinematics pass just run.
     pub(super) fn keep_kinematics_inputs(&mut self, bodies: &RigidBodySet) {
-        let mut kept = core::mem::take(&mut self.kinematics_inputs);
-        self.write_kinematics_inputs(bodies, &mut kept);
-        self.kinematics_inputs = kept;
+        self.kinematics_inputs.clear();
+        self.kinematics_inputs.extend(
+            self.links
+                .iter()
+                .map(|link| LinkKinematicsInput::of(link, bodies)),
+        );
     }
 
     /// Whether `forward_kinematics(bodies, true)` would compute exactly what the last pass
     /// computed: the root's body has the same type and the pose the root joint already
     /// holds, and every link's inputs equal the kept ones. (`==` on the coordinates: a NaN
     /// never compares equal, so it always runs the pass.)
-    pub(crate) fn kinematics_inputs_unchanged(&mut self, bodies: &RigidBodySet) -> bool {
+    pub(crate) fn kinematics_inputs_unchanged(&self, bodies: &RigidBodySet) -> bool {
         let Some(root) = self.links.first() else {
             return false;
         };
@@ -77,14 +78,13 @@ impl Multibody {
         } else {
             joint.data.local_frame1 == pose
         };
-        if !root_pose_held {
-            return false;
-        }
-        let mut now = core::mem::take(&mut self.kinematics_inputs_scratch);
-        self.write_kinematics_inputs(bodies, &mut now);
-        let unchanged = now == self.kinematics_inputs;
-        self.kinematics_inputs_scratch = now;
-        unchanged
+        root_pose_held
+            && self.kinematics_inputs.len() == self.links.len()
+            && self
+                .links
+                .iter()
+                .zip(&self.kinematics_inputs)
+                .all(|(link, kept)| LinkKinematicsInput::of(link, bodies) == *kept)
     }
 }
 
