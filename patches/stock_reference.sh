@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Writes tests/fixtures/walk_10s_stock_rapier.csv from the stock rapier3d 0.36.1: the tree is
+# Writes tests/fixtures/walk_10s_stock_rapier.csv from the stock rapier3d 0.36.1 and parry3d
+# 0.31.1: the tree is
 # copied to a scratch folder, the [patch.crates-io] section is removed from its Cargo.toml,
 # and tests/engine_patch.rs runs there with GLISSADE_WRITE_ENGINE_REFERENCE set. The patched
 # engine is then held to that trajectory by `cargo test --release --test engine_patch`.

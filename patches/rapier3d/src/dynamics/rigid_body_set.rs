@@ -114,6 +114,16 @@ impl RigidBodySet {
         core::mem::take(&mut self.modified_bodies)
     }
 
+    /// Gives back the list `take_modified` took, emptied, so that its capacity serves the
+    /// next step's modifications instead of a new list growing again (patch item 7). Kept
+    /// only if nothing was marked modified since the take: a list marked meanwhile wins.
+    pub(crate) fn give_back_modified(&mut self, emptied: ModifiedRigidBodies) {
+        debug_assert!(emptied.is_empty());
+        if self.modified_bodies.is_empty() {
+            self.modified_bodies = emptied;
+        }
+    }
+
     /// Returns how many rigid bodies are currently in this collection.
     pub fn len(&self) -> usize {
         self.bodies.len()

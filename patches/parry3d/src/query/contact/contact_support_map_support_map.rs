@@ -63,13 +63,34 @@ where
     }
 
     // The point is inside of the CSO: use the fallback algorithm
-    let mut epa = EPA::new();
-    if let Some((p1, p2, n)) = epa.closest_points(pos12, g1, g2, simplex) {
+    if let Some((p1, p2, n)) = with_epa(|epa| epa.closest_points(pos12, g1, g2, simplex)) {
         return GJKResult::ClosestPoints(p1, p2, n);
     }
 
     // Everything failed
     GJKResult::NoIntersection(Vector::X)
+}
+
+/// Runs `f` on an EPA whose buffers outlive the query (glissade patch): `EPA::new` allocated
+/// its vertices, faces, heap and silhouette anew at every penetrating query, and a resting
+/// contact between two convex shapes makes one at most steps. `closest_points` resets the EPA
+/// before it starts, so a kept one gives the same result as a new one.
+#[cfg(feature = "std")]
+fn with_epa<T>(f: impl FnOnce(&mut EPA) -> T) -> T {
+    std::thread_local! {
+        static EPA_BUFFERS: core::cell::RefCell<EPA> = core::cell::RefCell::new(EPA::new());
+    }
+    EPA_BUFFERS.with(|epa| match epa.try_borrow_mut() {
+        Ok(mut epa) => f(&mut epa),
+        // Not reached (the EPA calls no contact query), but a new EPA would do.
+        Err(_) => f(&mut EPA::new()),
+    })
+}
+
+/// Without `std` there are no thread-locals: a new EPA per query, as before.
+#[cfg(not(feature = "std"))]
+fn with_epa<T>(f: impl FnOnce(&mut EPA) -> T) -> T {
+    f(&mut EPA::new())
 }
 
 #[cfg(all(test, feature = "dim2"))]

@@ -580,6 +580,16 @@ impl<ManifoldData, ContactData: Default + Copy> ContactManifold<ManifoldData, Co
         }
     }
 
+    /// A copy of this manifold's points, kept on the stack up to eight of them (glissade
+    /// patch): the manifold functions keep the old points to carry their impulses over to the
+    /// new ones (`match_contacts`), and a clone of the `Vec` allocated at every full update.
+    pub fn old_points(&self) -> smallvec::SmallVec<[TrackedContact<ContactData>; 8]>
+    where
+        ContactData: Copy,
+    {
+        smallvec::SmallVec::from_slice(&self.points)
+    }
+
     /// Clones `self` and then remove all contact points from `self`.
     pub fn take(&mut self) -> Self
     where

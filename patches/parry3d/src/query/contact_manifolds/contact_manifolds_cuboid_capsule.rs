@@ -122,9 +122,9 @@ pub fn contact_manifold_cuboid_capsule<'a, ManifoldData, ContactData>(
         feature2 = PolygonalFeature::from(segment2);
     }
 
-    // We do this clone to perform contact tracking and transfer impulses.
-    // TODO: find a more efficient way of doing this.
-    let old_manifold_points = manifold.points.clone();
+    // We keep a copy of the old points (on the stack) to perform contact tracking and
+    // transfer impulses.
+    let old_manifold_points = manifold.old_points();
     manifold.clear();
 
     #[cfg(feature = "dim2")]

@@ -353,6 +353,10 @@ pub struct NarrowPhase {
     /// narrow-phase's it-may-have-moved signal for pair updates.
     #[cfg_attr(feature = "serde-serialize", serde(skip))]
     awake_body_mask: Vec<bool>,
+    /// Workspace: the begin/end-touch transitions of one update, kept so that a step where
+    /// contacts start or stop does not allocate the list anew (glissade patch item 7).
+    #[cfg_attr(feature = "serde-serialize", serde(skip))]
+    pair_transitions: Vec<pair_update::PairTransition>,
     /// Per-pair solver-qualification hints (contact-graph edge index): bit 15 = has a
     /// dynamic body, low bits = qualified solver-manifold count. Maintained incrementally
     /// (count-cleared on sleep, mirrored on removals) so selection never re-walks every pair.
@@ -439,6 +443,7 @@ impl NarrowPhase {
             body_solver_color_masks: Vec::new(),
             body_qualify_info: Vec::new(),
             awake_body_mask: Vec::new(),
+            pair_transitions: Vec::new(),
             pair_solver_hints: Vec::new(),
             solver_contact_graph: SolverContactGraph::new(),
             solver_graph_valid: false,

@@ -14,16 +14,20 @@ use crate::prelude::MultibodyJoint;
 #[cfg(feature = "dim3")]
 use crate::utils::mat_to_na;
 use crate::utils::{AngularInertiaOps, CrossProduct, CrossProductMatrix, IndexMut2, vect_to_na};
-use na::{
-    self, DMatrix, DVectorView, DVectorViewMut, Dyn, LU, OMatrix, SMatrix, SVector, StorageMut,
-};
+use na::{self, DMatrix, DVectorView, DVectorViewMut, Dyn, OMatrix, SMatrix, SVector, StorageMut};
 
 #[cfg(doc)]
 use crate::prelude::{GenericJoint, RigidBody};
 
 #[cfg(feature = "dim3")]
 mod composite;
+mod energy_guard;
 mod kinematics_inputs;
+mod reusable_lu;
+
+use energy_guard::EnergyGuardScratch;
+
+pub use reusable_lu::ReusableLu;
 
 #[repr(C)]
 #[derive(Copy, Clone, Debug, Default)]
@@ -210,13 +214,16 @@ pub struct Multibody {
     //       move dofs from/to a format that matches the augmented mass.
     // TODO: use sparse matrices?
     augmented_mass: DMatrix<Real>,
-    inv_augmented_mass: LU<Real, Dyn, Dyn>,
+    inv_augmented_mass: ReusableLu,
     // The indexing sequence for moving all kinematics degrees of
     // freedoms to the end of the generalized coordinates vector.
     augmented_mass_indices: IndexSequence,
 
     acc_augmented_mass: DMatrix<Real>,
-    acc_inv_augmented_mass: LU<Real, Dyn, Dyn>,
+    acc_inv_augmented_mass: ReusableLu,
+    /// The vectors of the free-velocity energy guard (`update_acceleration`), kept between
+    /// steps (patch item 7).
+    energy_guard: EnergyGuardScratch,
     /// Column `k`: `inv_augmented_mass` solved for the unit vector `e_k`, for every DoF `k`
     /// with joint friction, solved when the matrix is factored (`update_mass_matrix`) and
     /// read by every substep's friction and limit rows of that DoF
@@ -276,9 +283,10 @@ impl Multibody {
             #[cfg(feature = "dim3")]
             ancestor_columns: Vec::new(),
             augmented_mass: DMatrix::zeros(0, 0),
-            inv_augmented_mass: LU::new(DMatrix::zeros(0, 0)),
+            inv_augmented_mass: ReusableLu::default(),
             acc_augmented_mass: DMatrix::zeros(0, 0),
-            acc_inv_augmented_mass: LU::new(DMatrix::zeros(0, 0)),
+            acc_inv_augmented_mass: ReusableLu::default(),
+            energy_guard: EnergyGuardScratch::empty(),
             unit_solutions: DMatrix::zeros(0, 0),
             unit_solution_ready: Vec::new(),
             augmented_mass_indices: IndexSequence::new(),
@@ -488,7 +496,7 @@ impl Multibody {
     }
 
     /// The inverse augmented mass matrix of this multibody.
-    pub fn inv_augmented_mass(&self) -> &LU<Real, Dyn, Dyn> {
+    pub fn inv_augmented_mass(&self) -> &ReusableLu {
         &self.inv_augmented_mass
     }
 
@@ -666,13 +674,17 @@ impl Multibody {
         // To prevent that, we enable a check that verifies the result and fallbacks
         // to the explicit term if needed
         let check_implicit_coriolis_divergence = dt * self.velocities.amax() >= 1.0e-3;
+        // The energy guard's vectors, kept from the last step (patch item 7: no allocation).
+        let mut guard = core::mem::replace(&mut self.energy_guard, EnergyGuardScratch::empty());
+        if check_implicit_coriolis_divergence {
+            guard.fit(self.ndofs);
+        }
         // Generalized forces that derive from positions or external inputs
         // (gravity, user forces, spring position terms).
-        let mut pos_forces = DVector::zeros(if check_implicit_coriolis_divergence {
-            self.ndofs
-        } else {
-            0
-        });
+        let pos_forces = &mut guard.pos_forces;
+        if check_implicit_coriolis_divergence {
+            pos_forces.fill(0.0);
+        }
 
         // Eqn 42 to 45
         for i in 0..self.links.len() {
@@ -740,7 +752,7 @@ impl Multibody {
             if check_implicit_coriolis_divergence {
                 let applied_forces = Force::new(rb.forces.force, rb.forces.torque);
                 gemv_tr_on_dofs(
-                    &mut pos_forces,
+                    pos_forces,
                     &self.body_jacobians[i],
                     applied_forces.as_vector(),
                     &self.ancestor_dofs[i],
@@ -776,11 +788,9 @@ impl Multibody {
 
         // Snapshot the full generalized forces: the energy guard may need them
         // for a re-solve with the plain mass matrix.
-        let gen_forces = if check_implicit_coriolis_divergence {
-            self.accelerations.clone()
-        } else {
-            DVector::zeros(0)
-        };
+        if check_implicit_coriolis_divergence {
+            guard.gen_forces.copy_from(&self.accelerations);
+        }
 
         self.augmented_mass_indices
             .with_rearranged_rows_mut(&mut self.accelerations, |accs| {
@@ -788,8 +798,9 @@ impl Multibody {
             });
 
         if check_implicit_coriolis_divergence {
-            self.free_velocity_energy_guard(dt, &gen_forces, &pos_forces);
+            self.free_velocity_energy_guard(dt, &mut guard);
         }
+        self.energy_guard = guard;
     }
 
     // If the semi-implicit coriolis solve introduces more energy than the external
@@ -801,7 +812,10 @@ impl Multibody {
     // (indicating undesired/unrealistic energy injection), we fall back to re-solving
     // the forces effect but using only the mass matrix without the implicit coriolis
     // terms.
-    fn free_velocity_energy_guard(&mut self, dt: Real, gen_forces: &DVector, pos_forces: &DVector) {
+    //
+    // `s` holds the generalized forces (`gen_forces`, `pos_forces`) and the guard's
+    // workspace, all of length `ndofs` (patch item 7: reused, no allocation).
+    fn free_velocity_energy_guard(&mut self, dt: Real, s: &mut EnergyGuardScratch) {
         let eff_dim = self.augmented_mass_indices.dim_after_removal(self.ndofs);
         if eff_dim == 0 {
             return;
@@ -809,41 +823,46 @@ impl Multibody {
 
         // Move all quantities to the kinematic-reduced ordering of the
         // factorized matrices (no-op when there is no kinematic dof).
-        let mut v = self.velocities.clone();
-        let mut f = gen_forces.clone();
-        let mut f_pos = pos_forces.clone();
-        self.augmented_mass_indices.rearrange_rows(&mut v, true);
-        self.augmented_mass_indices.rearrange_rows(&mut f, true);
-        self.augmented_mass_indices.rearrange_rows(&mut f_pos, true);
+        s.v.copy_from(&self.velocities);
+        s.f.copy_from(&s.gen_forces);
+        s.f_pos.copy_from(&s.pos_forces);
+        self.augmented_mass_indices.rearrange_rows(&mut s.v, true);
+        self.augmented_mass_indices.rearrange_rows(&mut s.f, true);
+        self.augmented_mass_indices
+            .rearrange_rows(&mut s.f_pos, true);
 
         let m = self.augmented_mass.view((0, 0), (eff_dim, eff_dim));
-        let v = v.rows(0, eff_dim);
-        let f = f.rows(0, eff_dim);
-        let f_pos = f_pos.rows(0, eff_dim);
+        let v = s.v.rows(0, eff_dim);
+        let f = s.f.rows(0, eff_dim);
+        let f_pos = s.f_pos.rows(0, eff_dim);
 
-        let energy_delta_minus_work = |accelerations: &DVector| -> Option<Real> {
-            let mut a = accelerations.clone();
-            self.augmented_mass_indices.rearrange_rows(&mut a, true);
-            let a = a.rows(0, eff_dim).into_owned();
+        let excess = {
+            s.a.copy_from(&self.accelerations);
+            self.augmented_mass_indices.rearrange_rows(&mut s.a, true);
+            let a = s.a.rows(0, eff_dim);
             if !a.iter().all(|x| x.is_finite()) {
-                return None;
+                None
+            } else {
+                let mut m_a = s.m_a.rows_mut(0, eff_dim);
+                m.mul_to(&a, &mut m_a);
+                let energy_delta = dt * v.dot(&m_a) + 0.5 * dt * dt * a.dot(&m_a);
+                let work = dt * v.dot(&f) + 0.5 * dt * dt * a.dot(&f_pos);
+                // Margin: a small fraction of the current kinetic energy to absorb
+                // discretization error on healthy steps.
+                let mut m_v = s.m_v.rows_mut(0, eff_dim);
+                m.mul_to(&v, &mut m_v);
+                let kinetic_energy = 0.5 * v.dot(&m_v);
+                let energy_margin = 1.0e-2 * kinetic_energy + 1.0e-8;
+                Some(energy_delta - work - energy_margin)
             }
-            let m_a = m * &a;
-            let energy_delta = dt * v.dot(&m_a) + 0.5 * dt * dt * a.dot(&m_a);
-            let work = dt * v.dot(&f) + 0.5 * dt * dt * a.dot(&f_pos);
-            // Margin: a small fraction of the current kinetic energy to absorb
-            // discretization error on healthy steps.
-            let kinetic_energy = 0.5 * v.dot(&(m * v));
-            let energy_margin = 1.0e-2 * kinetic_energy + 1.0e-8;
-            Some(energy_delta - work - energy_margin)
         };
 
-        match energy_delta_minus_work(&self.accelerations) {
+        match excess {
             Some(excess) if excess <= 0.0 => (), // Implicit update didn’t introduce too much extra energy.
             _ => {
                 // The implicit solve injected energy (or produced non-finite
                 // values): fall back to the plain mass matrix.
-                self.accelerations.copy_from(gen_forces);
+                self.accelerations.copy_from(&s.gen_forces);
                 self.augmented_mass_indices.with_rearranged_rows_mut(
                     &mut self.accelerations,
                     |accs| {
@@ -1335,7 +1354,7 @@ impl Multibody {
             .augmented_mass_indices
             .dim_after_removal(self.acc_augmented_mass.nrows());
 
-        // PERF: since we clone the matrix anyway for LU, should be directly output
+        // PERF: since we copy the matrix anyway for LU, should be directly output
         //       a new matrix instead of applying permutations?
         self.augmented_mass_indices
             .rearrange_columns(&mut self.acc_augmented_mass, true);
@@ -1347,18 +1366,11 @@ impl Multibody {
         self.augmented_mass_indices
             .rearrange_rows(&mut self.augmented_mass, true);
 
-        // TODO: avoid allocation inside LU at each timestep.
-        // Without kinematic DoFs the factored block is the whole matrix: a plain clone (one
-        // copy of contiguous storage) instead of an element-wise copy of a view.
-        let effective_block = |m: &DMatrix<Real>| {
-            if effective_dim == m.nrows() {
-                m.clone()
-            } else {
-                m.view((0, 0), (effective_dim, effective_dim)).into_owned()
-            }
-        };
-        self.acc_inv_augmented_mass = LU::new(effective_block(&self.acc_augmented_mass));
-        self.inv_augmented_mass = LU::new(effective_block(&self.augmented_mass));
+        // Factored in storage kept from the last step (patch item 7): no allocation.
+        self.acc_inv_augmented_mass
+            .factor_leading_block(&self.acc_augmented_mass, effective_dim);
+        self.inv_augmented_mass
+            .factor_leading_block(&self.augmented_mass, effective_dim);
         self.update_unit_solutions(effective_dim);
     }
 

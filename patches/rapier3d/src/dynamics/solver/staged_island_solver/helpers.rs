@@ -98,8 +98,18 @@ impl VelocitySolver {
             }
         }
 
-        self.generic_solver_vels_increment = DVector::zeros(multibody_solver_id as usize);
-        self.generic_solver_vels = DVector::zeros(multibody_solver_id as usize);
+        // Zeroed in place when the size is unchanged (patch item 7: no allocation per step).
+        let generic_len = multibody_solver_id as usize;
+        for buffer in [
+            &mut self.generic_solver_vels_increment,
+            &mut self.generic_solver_vels,
+        ] {
+            if buffer.len() == generic_len {
+                buffer.fill(0.0);
+            } else {
+                *buffer = DVector::zeros(generic_len);
+            }
+        }
 
         for link in &self.multibody_roots {
             let multibody = multibodies
