@@ -58,6 +58,10 @@ pub struct NeighbourList {
     pub pairs: Vec<[u32; 2]>,
     /// Contact history of each pair.
     pub history: Vec<ContactHistory>,
+    /// Per pair, whether its history may differ from the default (`false`: it is the
+    /// default), set at each rebuild; the step keeps it so, and then reads the history of a
+    /// pair that does not touch only when the pair has just come apart.
+    pub may_have_history: Vec<bool>,
     /// The moving particles at the last build, ascending, and their positions then (m).
     watched: Vec<u32>,
     reference: Vec<Vector3<f64>>,
@@ -134,6 +138,7 @@ impl NeighbourList {
         if watched.is_empty() {
             self.pairs.clear();
             self.history.clear();
+            self.may_have_history.clear();
             self.watched = watched;
             self.reference = reference;
             return;
@@ -230,6 +235,10 @@ impl NeighbourList {
             };
             history.push(h.unwrap_or_default());
         }
+        self.may_have_history = history
+            .iter()
+            .map(|h| *h != ContactHistory::default())
+            .collect();
         self.pairs = pairs;
         self.history = history;
         self.watched = watched;

@@ -80,6 +80,10 @@ pub struct GranularSystem {
     local_of: Vec<u32>,
     /// Wall histories, forces and torques of the active particles, by place.
     active_walls: Vec<[ContactHistory; WALLS]>,
+    /// Per active particle, bit `w` set where wall `w`'s history in `active_walls` may differ
+    /// from the default; clear means it is the default. A step then reads only the histories
+    /// of the walls a particle touches or has just left, not all five of every particle.
+    active_wall_touched: Vec<u8>,
     force: Vec<Vector3<f64>>,
     torque: Vec<Vector3<f64>>,
     rebuilds: u64,
@@ -118,6 +122,7 @@ impl GranularSystem {
             incidence: Vec::new(),
             local_of: vec![0; n],
             active_walls: Vec::new(),
+            active_wall_touched: Vec::new(),
             force: Vec::new(),
             torque: Vec::new(),
             rebuilds: 0,
@@ -192,6 +197,7 @@ impl GranularSystem {
     fn carry_wall_histories(&mut self, indices: &[u32]) {
         let old = &self.active_indices;
         let mut walls = Vec::with_capacity(indices.len());
+        let mut touched = Vec::with_capacity(indices.len());
         let mut k = 0;
         for &i in indices {
             while k < old.len() && old[k] < i {
@@ -200,15 +206,19 @@ impl GranularSystem {
             }
             if k < old.len() && old[k] == i {
                 walls.push(self.active_walls[k]);
+                touched.push(self.active_wall_touched[k]);
                 k += 1;
             } else {
-                walls.push(self.wall_history[i as usize]);
+                let histories = self.wall_history[i as usize];
+                touched.push(touched_walls(&histories));
+                walls.push(histories);
             }
         }
         for (&i, w) in old[k..].iter().zip(&self.active_walls[k..]) {
             self.wall_history[i as usize] = *w;
         }
         self.active_walls = walls;
+        self.active_wall_touched = touched;
     }
 
     /// Rebuilds the neighbour list and the active set when particles or the active region
@@ -256,7 +266,6 @@ impl GranularSystem {
         let p = &self.particles;
         self.list
             .rebuild_around(&p.position, &p.radius, &self.near, &self.active);
-        self.pair_load = vec![PairLoad::default(); self.list.pairs.len()];
         // Incidence of the pairs per active particle, in pair order.
         let mut count = vec![0u32; m + 1];
         for &[i, j] in &self.list.pairs {
@@ -286,35 +295,97 @@ impl GranularSystem {
     /// Particle-particle and particle-wall forces of the current state; overwrites the
     /// accumulated loads.
     ///
-    /// Long on purpose: the pair and wall force loops of one step, with their ordered reductions, in the hot path.
+    /// Each particle's load is the sum of its pairs' loads in pair order, from zero, and then
+    /// its walls' in wall order, whichever path computes it: the same numbers to the bit.
+    /// With one thread (the sweep runs each replay on a core of its own) the pairs add their
+    /// loads to both particles as they go; with more, each pair's load is stored and every
+    /// particle sums its own in parallel.
     pub fn compute_forces(&mut self) {
+        if rayon::current_num_threads() == 1 {
+            self.sum_pair_loads_in_pair_order();
+            let walls =
+                WallContacts::new(&self.particles, &self.wall_law, &self.container, self.dt);
+            let per_particle = self
+                .active_indices
+                .iter()
+                .zip(self.force.iter_mut())
+                .zip(self.torque.iter_mut())
+                .zip(self.active_walls.iter_mut())
+                .zip(self.active_wall_touched.iter_mut());
+            for ((((&i, f), t), histories), touched) in per_particle {
+                walls.add_loads(i as usize, f, t, histories, touched);
+            }
+        } else {
+            self.sum_loads_per_particle();
+        }
+    }
+
+    /// The pairs' loads, summed as each pair is computed (one thread).
+    fn sum_pair_loads_in_pair_order(&mut self) {
         let dt = self.dt;
         let p = &self.particles;
         let active = &self.active;
         let law = &self.particle_law;
+        let local_of = &self.local_of;
+        self.force.fill(Vector3::zeros());
+        self.torque.fill(Vector3::zeros());
+        let pairs = self.list.pairs.iter();
+        let histories = self.list.history.iter_mut();
+        for ((&[i, j], history), may_have_history) in pairs
+            .zip(histories)
+            .zip(self.list.may_have_history.iter_mut())
+        {
+            let (i, j) = (i as usize, j as usize);
+            let Some(load) = pair_load(p, active, law, i, j, history, may_have_history, dt) else {
+                continue;
+            };
+            if active[i] {
+                let k = local_of[i] as usize;
+                self.force[k] += load.force_on_first;
+                self.torque[k] += load.torque_on_first;
+            }
+            if active[j] {
+                let k = local_of[j] as usize;
+                self.force[k] -= load.force_on_first;
+                self.torque[k] += load.torque_on_second;
+            }
+        }
+    }
+
+    /// The pairs' loads stored per pair, then every particle's sum of its own and its walls'
+    /// (several threads).
+    fn sum_loads_per_particle(&mut self) {
+        let dt = self.dt;
+        let p = &self.particles;
+        let active = &self.active;
+        let law = &self.particle_law;
+        self.pair_load
+            .resize(self.list.pairs.len(), PairLoad::default());
         self.list
             .pairs
             .par_iter()
             .zip(self.list.history.par_iter_mut())
+            .zip(self.list.may_have_history.par_iter_mut())
             .zip(self.pair_load.par_iter_mut())
             .with_min_len(512)
-            .for_each(|((&[i, j], history), load)| {
-                *load = pair_load(p, active, law, i as usize, j as usize, history, dt);
+            .for_each(|(((&[i, j], history), may_have_history), load)| {
+                let (i, j) = (i as usize, j as usize);
+                *load = pair_load(p, active, law, i, j, history, may_have_history, dt)
+                    .unwrap_or_default();
             });
+        let walls = WallContacts::new(&self.particles, &self.wall_law, &self.container, self.dt);
         let loads = &self.pair_load;
         let incidence = &self.incidence;
         let start = &self.incidence_start;
-        let container = &self.container;
-        let wall_law = &self.wall_law;
         self.active_indices
             .par_iter()
             .zip(self.force.par_iter_mut())
             .zip(self.torque.par_iter_mut())
             .zip(self.active_walls.par_iter_mut())
+            .zip(self.active_wall_touched.par_iter_mut())
             .enumerate()
             .with_min_len(256)
-            .for_each(|(k, (((&i, f), t), walls))| {
-                let i = i as usize;
+            .for_each(|(k, ((((&i, f), t), histories), touched))| {
                 *f = Vector3::zeros();
                 *t = Vector3::zeros();
                 for &e in &incidence[start[k] as usize..start[k + 1] as usize] {
@@ -327,30 +398,7 @@ impl GranularSystem {
                         *t += load.torque_on_second;
                     }
                 }
-                for (w, history) in walls.iter_mut().enumerate() {
-                    let (n, c) = container.wall(w);
-                    let r = p.radius[i];
-                    let overlap = r - (n.dot(&p.position[i]) - c);
-                    if overlap <= 0.0 {
-                        if *history != ContactHistory::default() {
-                            *history = ContactHistory::default();
-                        }
-                        continue;
-                    }
-                    let arm = r - 0.5 * overlap;
-                    let state = ContactState {
-                        overlap,
-                        normal: n,
-                        radius: r,
-                        rolling_radius: arm,
-                        mass: p.mass[i],
-                        relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm * n)),
-                        relative_spin: p.spin[i],
-                    };
-                    let out = wall_law.force(&state, history, dt);
-                    *f += out.force;
-                    *t += (-arm * n).cross(&out.tangential) + out.rolling_moment;
-                }
+                walls.add_loads(i as usize, f, t, histories, touched);
             });
     }
 
@@ -413,7 +461,81 @@ impl GranularSystem {
     }
 }
 
-/// The load of pair `(i, j)`.
+/// The container's walls as the particles' contacts see them.
+struct WallContacts<'a> {
+    particles: &'a Particles,
+    law: &'a ContactLaw,
+    /// Inward normal and offset of each wall ([`Container::wall`]).
+    planes: [(Vector3<f64>, f64); WALLS],
+    dt: f64,
+}
+
+impl<'a> WallContacts<'a> {
+    fn new(particles: &'a Particles, law: &'a ContactLaw, container: &Container, dt: f64) -> Self {
+        Self {
+            particles,
+            law,
+            planes: std::array::from_fn(|w| container.wall(w)),
+            dt,
+        }
+    }
+
+    /// Adds the walls' loads on particle `i` to `f` and `t`, in wall order; `touched` is the
+    /// particle's `GranularSystem::active_wall_touched`, kept up to date.
+    fn add_loads(
+        &self,
+        i: usize,
+        f: &mut Vector3<f64>,
+        t: &mut Vector3<f64>,
+        histories: &mut [ContactHistory; WALLS],
+        touched: &mut u8,
+    ) {
+        let p = self.particles;
+        let r = p.radius[i];
+        for (w, (history, &(n, c))) in histories.iter_mut().zip(&self.planes).enumerate() {
+            let overlap = r - (n.dot(&p.position[i]) - c);
+            if overlap <= 0.0 {
+                if *touched & (1 << w) != 0 {
+                    *history = ContactHistory::default();
+                    *touched &= !(1 << w);
+                }
+                continue;
+            }
+            *touched |= 1 << w;
+            let arm = r - 0.5 * overlap;
+            let state = ContactState {
+                overlap,
+                normal: n,
+                radius: r,
+                rolling_radius: arm,
+                mass: p.mass[i],
+                relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm * n)),
+                relative_spin: p.spin[i],
+            };
+            let out = self.law.force(&state, history, self.dt);
+            *f += out.force;
+            *t += (-arm * n).cross(&out.tangential) + out.rolling_moment;
+        }
+    }
+}
+
+/// Which of `walls` differ from the default history, as the bits of
+/// `GranularSystem::active_wall_touched`.
+fn touched_walls(walls: &[ContactHistory; WALLS]) -> u8 {
+    walls
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| **h != ContactHistory::default())
+        .fold(0, |bits, (w, _)| bits | 1 << w)
+}
+
+/// Squared centre distances beyond `(r_i + r_j)^2` by more than this factor are surely
+/// apart: the rounding of the square and of the root is a few 1e-16.
+const SURELY_APART: f64 = 1.0 + 1e-12;
+
+/// The load of pair `(i, j)`; `None` when they do not touch (no load at all).
+/// `may_have_history` is the pair's `NeighbourList::may_have_history`, kept up to date.
+#[allow(clippy::too_many_arguments)]
 fn pair_load(
     p: &Particles,
     active: &[bool],
@@ -421,17 +543,29 @@ fn pair_load(
     i: usize,
     j: usize,
     history: &mut ContactHistory,
+    may_have_history: &mut bool,
     dt: f64,
-) -> PairLoad {
+) -> Option<PairLoad> {
     let d = p.position[i] - p.position[j];
-    let dist = d.norm();
-    let overlap = p.radius[i] + p.radius[j] - dist;
-    if overlap <= 0.0 || dist == 0.0 {
-        if *history != ContactHistory::default() {
+    let reach = p.radius[i] + p.radius[j];
+    let apart = |history: &mut ContactHistory, may_have_history: &mut bool| {
+        if *may_have_history {
             *history = ContactHistory::default();
+            *may_have_history = false;
         }
-        return PairLoad::default();
+        None
+    };
+    // Most listed pairs are within the skin but apart: no square root for them. The test
+    // is conservative, so the pairs it passes on meet the exact one below.
+    if d.norm_squared() > reach * reach * SURELY_APART {
+        return apart(history, may_have_history);
     }
+    let dist = d.norm();
+    let overlap = reach - dist;
+    if overlap <= 0.0 || dist == 0.0 {
+        return apart(history, may_have_history);
+    }
+    *may_have_history = true;
     let n = d / dist;
     let arm_i = p.radius[i] - 0.5 * overlap;
     let arm_j = p.radius[j] - 0.5 * overlap;
@@ -457,11 +591,11 @@ fn pair_load(
         tangential,
         rolling_moment,
     } = law.force(&state, history, dt);
-    PairLoad {
+    Some(PairLoad {
         force_on_first: force,
         torque_on_first: (-arm_i * n).cross(&tangential) + rolling_moment,
         torque_on_second: (arm_j * n).cross(&(-tangential)) - rolling_moment,
-    }
+    })
 }
 
 #[cfg(test)]
@@ -532,5 +666,68 @@ mod tests {
             }
         }
         assert!(checked > 10, "{checked} rebuilds checked");
+    }
+
+    /// The one-thread path (each pair's load added as it goes) and the several-thread path
+    /// (loads stored per pair, summed per particle) give the same bed to the bit: a moving
+    /// region that jumps about, particles flung at the floor and the walls, contacts made and
+    /// broken, histories carried across rebuilds.
+    #[test]
+    fn one_thread_and_two_give_the_same_bed_to_the_bit() {
+        let spec = BedSpec {
+            length: 0.4,
+            width: 0.25,
+            depth: 0.06,
+            ..BedSpec::default()
+        };
+        let bed = generate(&spec, &mut |_| {}).expect("bed");
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool");
+            pool.install(|| {
+                let mut sys = spec.system(bed.particles.clone());
+                let n = sys.particles.len();
+                for i in (0..n).step_by(3) {
+                    let s = if i % 2 == 0 { 1.0 } else { -1.0 };
+                    sys.particles.velocity[i] = Vector3::new(0.6 * s, 0.5 * s, -0.4);
+                    sys.particles.spin[i] = Vector3::new(3.0, -2.0 * s, 1.0);
+                }
+                let mut wall_contacts = 0;
+                for k in 0..1200 {
+                    let x0 = 0.03 + 0.0002 * k as f64;
+                    let grow = if (k / 150) % 2 == 0 { 0.0 } else { 0.05 };
+                    sys.set_active_region(Some(Region {
+                        lo: Vector3::new(x0 - grow, -0.2, f64::NEG_INFINITY),
+                        hi: Vector3::new(x0 + 0.25, 0.2, 1.0),
+                    }));
+                    sys.step();
+                    wall_contacts += sys
+                        .active_wall_touched
+                        .iter()
+                        .filter(|&&bits| bits & !1 != 0)
+                        .count();
+                }
+                let bits = |v: &[Vector3<f64>]| -> Vec<u64> {
+                    v.iter()
+                        .flat_map(|x| x.iter().map(|c| c.to_bits()))
+                        .collect()
+                };
+                let p = &sys.particles;
+                (
+                    bits(&p.position),
+                    bits(&p.velocity),
+                    bits(&p.spin),
+                    wall_contacts,
+                )
+            })
+        };
+        let one = run(1);
+        let two = run(2);
+        assert!(one.3 > 100, "only {} side or end wall contacts", one.3);
+        assert!(one.0 == two.0, "positions differ");
+        assert!(one.1 == two.1, "velocities differ");
+        assert!(one.2 == two.2, "spins differ");
     }
 }

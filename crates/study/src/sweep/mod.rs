@@ -421,7 +421,13 @@ fn execute(
     let spec = EpisodeSpec::with_distance(run.mode, run.speed_mps, config.distance_m);
     let record = if run.mode == Mode::SlideGranular {
         let source = RigidSource::simulate(model, &scenario, &params, &spec)?;
-        replay_granular(model, &source, &config.granular.bed, &mut |_, _| {})?.record
+        // A replay on a core of its own: the other workers are busy with runs of their own,
+        // so splitting its loops would only add hand-offs, and with one thread the DEM sums
+        // each pair's load as it goes (`GranularSystem::compute_forces`: the same numbers).
+        let one_core = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+        one_core
+            .install(|| replay_granular(model, &source, &config.granular.bed, &mut |_, _| {}))?
+            .record
     } else {
         let bag_path = options.out.join("logs").join(format!("{}.mcap", run.id));
         let log = options.keep_logs.then_some(BagLog {
