@@ -298,8 +298,10 @@ impl GranularSystem {
     /// Each particle's load is the sum of its pairs' loads in pair order, from zero, and then
     /// its walls' in wall order, whichever path computes it: the same numbers to the bit.
     /// With one thread (the sweep runs each replay on a core of its own) the pairs add their
-    /// loads to both particles as they go; with more, each pair's load is stored and every
-    /// particle sums its own in parallel.
+    /// loads to both particles as they go, and a pair apart adds nothing; with more, each
+    /// pair's load is stored (zero for a pair apart) and every particle sums its own in
+    /// parallel. Leaving the zeros out changes no sum: one that starts from +0 is never -0,
+    /// and adding or subtracting +0 leaves any other value as it is.
     pub fn compute_forces(&mut self) {
         if rayon::current_num_threads() == 1 {
             self.sum_pair_loads_in_pair_order();
