@@ -494,3 +494,50 @@ fn the_regolith_block_runs_the_grid_on_soil_and_reports_it_beside_the_rigid_ramp
     assert!(section.contains("reference / identified / lunar regolith"));
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// A sweep with a granular block on two workers finishes, and its runs table is one
+/// worker's: the bed settles and the replay runs each on a thread of their own while the
+/// other worker takes the rigid runs (a worker that waited inside rayon for them could take
+/// the other worker's queue loop and never return), and the one-thread DEM gives the same
+/// numbers. A 1.0 x 0.6 m bed, one 20 degree replay of 0.2 m.
+#[test]
+fn a_sweep_with_a_granular_block_finishes_and_two_workers_give_one_workers_runs() {
+    let mut config = SweepConfig::quick();
+    config.repetitions = 1;
+    config.distance_m = 0.2;
+    config.walk.slopes_deg = vec![0.0];
+    config.slide.slopes_deg = vec![0.0, 20.0];
+    config.slide.mu_s = vec![0.6];
+    config.comparison.mu_s = vec![0.6];
+    config.granular.enabled = true;
+    config.granular.slopes_deg = vec![20.0];
+    config.granular.mu_s = vec![0.6];
+    config.granular.repetitions = 1;
+    config.granular.bed.bed_length = 1.0;
+    config.granular.bed.bed_width = 0.6;
+    let mut tables = Vec::new();
+    for jobs in [2, 1] {
+        let out = out_dir(&format!("granular-{jobs}"));
+        // A cold cache each time, so that both settle the bed.
+        config.granular.bed.cache_dir = out.join("beds");
+        let options = SweepOptions {
+            jobs,
+            ..two_workers(&out)
+        };
+        run_sweep(&config, &options, &Silent).expect("sweep");
+        let runs = load_runs(&config, &out).expect("runs");
+        assert_eq!(runs.len(), plan(&config).len(), "jobs {jobs}");
+        let replay = runs
+            .iter()
+            .find(|r| r.run_id.starts_with("granular-"))
+            .expect("the replay's record");
+        assert!(
+            replay.record.granular.is_some(),
+            "jobs {jobs}: {:?}",
+            replay.record
+        );
+        write_tables(&out, &runs, &analyse(&config, &runs)).expect("tables");
+        tables.push(std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv"));
+    }
+    assert_eq!(tables[0], tables[1], "--jobs 2 and --jobs 1 differ");
+}

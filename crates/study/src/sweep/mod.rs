@@ -198,7 +198,7 @@ pub fn run_sweep(
         .collect();
     order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]).then(a.cmp(&b)));
     let beds = bed_slopes(&pending);
-    let bed_of_run = pending
+    let bed_of_run: Vec<Option<usize>> = pending
         .iter()
         .map(|r| {
             (r.mode == Mode::SlideGranular)
@@ -206,6 +206,13 @@ pub fn run_sweep(
                 .flatten()
         })
         .collect();
+    // With runs that need no bed, the other worker has those to take while a bed settles
+    // (the default sweep never runs out of them first), so each bed settles on a thread of
+    // its own, where the DEM takes its one-thread path: the same bed, about a sixth faster
+    // (BENCHMARKS.md). A worker that runs out before a bed has settled then waits instead
+    // of helping. Without such runs, a worker with nothing to start helps with the bed's
+    // parallel loops.
+    let beds_on_one_thread = bed_of_run.iter().any(Option::is_none);
     let queue = WorkQueue::new(beds.len(), bed_of_run, &order);
     let bed_results: Vec<std::sync::Mutex<Option<Result<(), StudyError>>>> =
         beds.iter().map(|_| std::sync::Mutex::new(None)).collect();
@@ -248,7 +255,11 @@ pub fn run_sweep(
                             }
                         }
                         Next::Task(Task::Bed(k)) => {
-                            let outcome = prepare_bed(config, beds[k], progress);
+                            let outcome = if beds_on_one_thread {
+                                prepare_bed_on_one_thread(config, beds[k], progress)
+                            } else {
+                                prepare_bed(config, beds[k], progress)
+                            };
                             // A bed that failed is never marked ready: its replays must not
                             // start (they would settle it again), and the stopped queue
                             // hands out nothing more.
@@ -367,6 +378,29 @@ fn prepare_beds(
     Ok(slopes.len())
 }
 
+/// [`prepare_bed`] in a rayon pool of one thread.
+fn prepare_bed_on_one_thread(
+    config: &SweepConfig,
+    slope_deg: f64,
+    progress: &dyn SweepProgress,
+) -> Result<(), StudyError> {
+    on_one_thread(|| prepare_bed(config, slope_deg, progress))?
+}
+
+/// Runs `task` in a rayon pool of one thread, called from an OS thread of its own while the
+/// sweep's worker waits for it. A worker that called the pool's `install` itself would, while
+/// it waited, take queued jobs of its own pool (rayon's cross-pool wait steals): another
+/// worker's queue loop, which may wait for this very task to finish, and never would.
+fn on_one_thread<T: Send>(task: impl FnOnce() -> T + Send) -> Result<T, StudyError> {
+    let one_core = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    Ok(std::thread::scope(|scope| {
+        scope
+            .spawn(|| one_core.install(task))
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    }))
+}
+
 /// Loads the granular bed at `slope_deg` from the cache, or settles and caches it.
 fn prepare_bed(
     config: &SweepConfig,
@@ -424,9 +458,7 @@ fn execute(
         // A replay on a core of its own: the other workers are busy with runs of their own,
         // so splitting its loops would only add hand-offs, and with one thread the DEM sums
         // each pair's load as it goes (`GranularSystem::compute_forces`: the same numbers).
-        let one_core = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
-        one_core
-            .install(|| replay_granular(model, &source, &config.granular.bed, &mut |_, _| {}))?
+        on_one_thread(|| replay_granular(model, &source, &config.granular.bed, &mut |_, _| {}))??
             .record
     } else {
         let bag_path = options.out.join("logs").join(format!("{}.mcap", run.id));

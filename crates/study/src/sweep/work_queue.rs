@@ -6,6 +6,9 @@
 //! it can start (every task left waits for a bed still settling) does not sit idle: it
 //! helps with the bed's parallel loops (`rayon::yield_now`). So while a bed settles the
 //! other core runs rigid runs, and the long replays start as soon as their bed is ready.
+//! When the sweep has runs that need no bed, each bed settles on a thread of its own
+//! instead (`run_sweep`), and a worker that runs out of them before the bed has settled
+//! waits.
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
