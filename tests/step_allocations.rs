@@ -51,7 +51,7 @@ fn allocations_in_steps(mode: Mode, slope_deg: f64, substeps: usize) -> usize {
             allocations += change.allocations + change.reallocations;
         }
     }
-    // The scene did what it is here for: the robot is still on the ramp and upright.
+    // The counted steps were real ones: the state did not diverge.
     let base = world.observe().base;
     assert!(
         base.position.iter().all(|x| x.is_finite()),

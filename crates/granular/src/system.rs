@@ -76,6 +76,9 @@ pub struct GranularSystem {
     /// entry = pair << 1 | (1 if it is the pair's second particle).
     incidence_start: Vec<u32>,
     incidence: Vec<u32>,
+    /// Whether the list was rebuilt since `incidence` was made (only the several-thread
+    /// path reads it).
+    incidence_stale: bool,
     /// Place in `active_indices` of each active particle (stale for the others).
     local_of: Vec<u32>,
     /// Wall histories, forces and torques of the active particles, by place.
@@ -120,6 +123,7 @@ impl GranularSystem {
             pair_load: Vec::new(),
             incidence_start: vec![0],
             incidence: Vec::new(),
+            incidence_stale: true,
             local_of: vec![0; n],
             active_walls: Vec::new(),
             active_wall_touched: Vec::new(),
@@ -266,7 +270,17 @@ impl GranularSystem {
         let p = &self.particles;
         self.list
             .rebuild_around(&p.position, &p.radius, &self.near, &self.active);
-        // Incidence of the pairs per active particle, in pair order.
+        self.incidence_stale = true;
+    }
+
+    /// Indexes the pairs per active particle, in pair order (`incidence`), for the
+    /// several-thread sum; once per list rebuild, by the first step that needs it.
+    fn index_pairs_per_particle(&mut self) {
+        if !self.incidence_stale {
+            return;
+        }
+        self.incidence_stale = false;
+        let m = self.active_indices.len();
         let mut count = vec![0u32; m + 1];
         for &[i, j] in &self.list.pairs {
             for k in [i, j] {
@@ -357,6 +371,7 @@ impl GranularSystem {
     /// The pairs' loads stored per pair, then every particle's sum of its own and its walls'
     /// (several threads).
     fn sum_loads_per_particle(&mut self) {
+        self.index_pairs_per_particle();
         let dt = self.dt;
         let p = &self.particles;
         let active = &self.active;
