@@ -16,6 +16,7 @@ pub mod bed;
 mod bed_cache;
 pub mod bed_wings;
 pub mod bevameter;
+mod contact_lanes;
 pub mod contact_law;
 pub mod container;
 pub mod floating_base;

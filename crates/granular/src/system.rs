@@ -16,6 +16,7 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
+use crate::contact_lanes::{ContactBatch, ContactSink, PairLoad, pair_loads};
 use crate::contact_law::{ContactForce, ContactHistory, ContactLaw, ContactState};
 use crate::container::{Container, WALLS};
 use crate::neighbours::NeighbourList;
@@ -35,13 +36,6 @@ impl Region {
     pub fn contains(&self, p: &Vector3<f64>) -> bool {
         (0..3).all(|k| p[k] >= self.lo[k] && p[k] <= self.hi[k])
     }
-}
-
-#[derive(Clone, Copy, Debug, Default)]
-struct PairLoad {
-    force_on_first: Vector3<f64>,
-    torque_on_first: Vector3<f64>,
-    torque_on_second: Vector3<f64>,
 }
 
 /// A bed and everything its step needs.
@@ -87,6 +81,10 @@ pub struct GranularSystem {
     /// from the default; clear means it is the default. A step then reads only the histories
     /// of the walls a particle touches or has just left, not all five of every particle.
     active_wall_touched: Vec<u8>,
+    /// Bit `w` set unless wall `w` is surely out of every active particle's reach until the
+    /// next list rebuild (and no active particle holds a history with it), for the
+    /// container it was computed for; the step skips the walls out of reach.
+    walls_in_reach: (u8, Container),
     force: Vec<Vector3<f64>>,
     torque: Vec<Vector3<f64>>,
     rebuilds: u64,
@@ -127,6 +125,7 @@ impl GranularSystem {
             local_of: vec![0; n],
             active_walls: Vec::new(),
             active_wall_touched: Vec::new(),
+            walls_in_reach: (ALL_WALLS, container),
             force: Vec::new(),
             torque: Vec::new(),
             rebuilds: 0,
@@ -271,6 +270,41 @@ impl GranularSystem {
         self.list
             .rebuild_around(&p.position, &p.radius, &self.near, &self.active);
         self.incidence_stale = true;
+        self.walls_in_reach = (self.walls_within_reach(), self.container);
+    }
+
+    /// Which walls an active particle can touch before the next list rebuild. Until then no
+    /// moving particle travels as far as the skin (`NeighbourList::needs_rebuild`), so a wall
+    /// that every active particle clears by the skin, and that none holds a history with,
+    /// gives no load and keeps every history as it is: leaving it out changes no number.
+    fn walls_within_reach(&self) -> u8 {
+        let p = &self.particles;
+        let skin = self.list.skin;
+        let mut reach = 0u8;
+        for w in 0..WALLS {
+            let (n, c) = self.container.wall(w);
+            let near = self
+                .active_indices
+                .iter()
+                .zip(&self.active_wall_touched)
+                .any(|(&i, touched)| {
+                    let i = i as usize;
+                    touched & (1 << w) != 0 || n.dot(&p.position[i]) - c - p.radius[i] < skin
+                });
+            if near {
+                reach |= 1 << w;
+            }
+        }
+        reach
+    }
+
+    /// The walls the step must visit: those within reach, or all of them if the container
+    /// has changed since the reach was found.
+    fn walls_to_visit(&self) -> u8 {
+        match self.walls_in_reach {
+            (reach, container) if container == self.container => reach,
+            _ => ALL_WALLS,
+        }
     }
 
     /// Indexes the pairs per active particle, in pair order (`incidence`), for the
@@ -320,17 +354,15 @@ impl GranularSystem {
         if rayon::current_num_threads() == 1 {
             self.sum_pair_loads_in_pair_order();
             let walls =
-                WallContacts::new(&self.particles, &self.wall_law, &self.container, self.dt);
-            let per_particle = self
-                .active_indices
-                .iter()
-                .zip(self.force.iter_mut())
-                .zip(self.torque.iter_mut())
-                .zip(self.active_walls.iter_mut())
-                .zip(self.active_wall_touched.iter_mut());
-            for ((((&i, f), t), histories), touched) in per_particle {
-                walls.add_loads(i as usize, f, t, histories, touched);
-            }
+                WallContacts::new(&self.particles, &self.wall_law, &self.container, self.dt)
+                    .visiting(self.walls_to_visit());
+            walls.add_loads(
+                &self.active_indices,
+                &mut self.force,
+                &mut self.torque,
+                &mut self.active_walls,
+                &mut self.active_wall_touched,
+            );
         } else {
             self.sum_loads_per_particle();
         }
@@ -343,29 +375,33 @@ impl GranularSystem {
         let active = &self.active;
         let law = &self.particle_law;
         let local_of = &self.local_of;
-        self.force.fill(Vector3::zeros());
-        self.torque.fill(Vector3::zeros());
-        let pairs = self.list.pairs.iter();
-        let histories = self.list.history.iter_mut();
-        for ((&[i, j], history), may_have_history) in pairs
-            .zip(histories)
-            .zip(self.list.may_have_history.iter_mut())
-        {
-            let (i, j) = (i as usize, j as usize);
-            let Some(load) = pair_load(p, active, law, i, j, history, may_have_history, dt) else {
-                continue;
-            };
-            if active[i] {
-                let k = local_of[i] as usize;
-                self.force[k] += load.force_on_first;
-                self.torque[k] += load.torque_on_first;
-            }
-            if active[j] {
-                let k = local_of[j] as usize;
-                self.force[k] -= load.force_on_first;
-                self.torque[k] += load.torque_on_second;
-            }
-        }
+        let (force, torque) = (&mut self.force, &mut self.torque);
+        force.fill(Vector3::zeros());
+        torque.fill(Vector3::zeros());
+        let pairs = &self.list.pairs;
+        pair_loads(
+            p,
+            active,
+            law,
+            pairs,
+            &mut self.list.history,
+            &mut self.list.may_have_history,
+            dt,
+            |slot, load| {
+                let [i, j] = pairs[slot];
+                let (i, j) = (i as usize, j as usize);
+                if active[i] {
+                    let k = local_of[i] as usize;
+                    force[k] += load.force_on_first;
+                    torque[k] += load.torque_on_first;
+                }
+                if active[j] {
+                    let k = local_of[j] as usize;
+                    force[k] -= load.force_on_first;
+                    torque[k] += load.torque_on_second;
+                }
+            },
+        );
     }
 
     /// The pairs' loads stored per pair, then every particle's sum of its own and its walls'
@@ -378,44 +414,56 @@ impl GranularSystem {
         let law = &self.particle_law;
         self.pair_load
             .resize(self.list.pairs.len(), PairLoad::default());
+        const PAIRS: usize = 512;
         self.list
             .pairs
-            .par_iter()
-            .zip(self.list.history.par_iter_mut())
-            .zip(self.list.may_have_history.par_iter_mut())
-            .zip(self.pair_load.par_iter_mut())
-            .with_min_len(512)
-            .for_each(|(((&[i, j], history), may_have_history), load)| {
-                let (i, j) = (i as usize, j as usize);
-                *load = pair_load(p, active, law, i, j, history, may_have_history, dt)
-                    .unwrap_or_default();
+            .par_chunks(PAIRS)
+            .zip(self.list.history.par_chunks_mut(PAIRS))
+            .zip(self.list.may_have_history.par_chunks_mut(PAIRS))
+            .zip(self.pair_load.par_chunks_mut(PAIRS))
+            .for_each(|(((pairs, history), may_have_history), loads)| {
+                loads.fill(PairLoad::default());
+                pair_loads(
+                    p,
+                    active,
+                    law,
+                    pairs,
+                    history,
+                    may_have_history,
+                    dt,
+                    |slot, load| loads[slot] = *load,
+                );
             });
-        let walls = WallContacts::new(&self.particles, &self.wall_law, &self.container, self.dt);
+        let walls = WallContacts::new(&self.particles, &self.wall_law, &self.container, self.dt)
+            .visiting(self.walls_to_visit());
         let loads = &self.pair_load;
         let incidence = &self.incidence;
         let start = &self.incidence_start;
+        const PARTICLES: usize = 256;
         self.active_indices
-            .par_iter()
-            .zip(self.force.par_iter_mut())
-            .zip(self.torque.par_iter_mut())
-            .zip(self.active_walls.par_iter_mut())
-            .zip(self.active_wall_touched.par_iter_mut())
+            .par_chunks(PARTICLES)
+            .zip(self.force.par_chunks_mut(PARTICLES))
+            .zip(self.torque.par_chunks_mut(PARTICLES))
+            .zip(self.active_walls.par_chunks_mut(PARTICLES))
+            .zip(self.active_wall_touched.par_chunks_mut(PARTICLES))
             .enumerate()
-            .with_min_len(256)
-            .for_each(|(k, ((((&i, f), t), histories), touched))| {
-                *f = Vector3::zeros();
-                *t = Vector3::zeros();
-                for &e in &incidence[start[k] as usize..start[k + 1] as usize] {
-                    let load = &loads[(e >> 1) as usize];
-                    if e & 1 == 0 {
-                        *f += load.force_on_first;
-                        *t += load.torque_on_first;
-                    } else {
-                        *f -= load.force_on_first;
-                        *t += load.torque_on_second;
+            .for_each(|(chunk, ((((indices, f), t), histories), touched))| {
+                for (place, (f, t)) in f.iter_mut().zip(t.iter_mut()).enumerate() {
+                    let k = chunk * PARTICLES + place;
+                    *f = Vector3::zeros();
+                    *t = Vector3::zeros();
+                    for &e in &incidence[start[k] as usize..start[k + 1] as usize] {
+                        let load = &loads[(e >> 1) as usize];
+                        if e & 1 == 0 {
+                            *f += load.force_on_first;
+                            *t += load.torque_on_first;
+                        } else {
+                            *f -= load.force_on_first;
+                            *t += load.torque_on_second;
+                        }
                     }
                 }
-                walls.add_loads(i as usize, f, t, histories, touched);
+                walls.add_loads(indices, f, t, histories, touched);
             });
     }
 
@@ -484,6 +532,8 @@ struct WallContacts<'a> {
     law: &'a ContactLaw,
     /// Inward normal and offset of each wall ([`Container::wall`]).
     planes: [(Vector3<f64>, f64); WALLS],
+    /// Bit `w` set where wall `w` is visited.
+    visited: u8,
     dt: f64,
 }
 
@@ -493,48 +543,106 @@ impl<'a> WallContacts<'a> {
             particles,
             law,
             planes: std::array::from_fn(|w| container.wall(w)),
+            visited: ALL_WALLS,
             dt,
         }
     }
 
-    /// Adds the walls' loads on particle `i` to `f` and `t`, in wall order; `touched` is the
-    /// particle's `GranularSystem::active_wall_touched`, kept up to date.
-    fn add_loads(
-        &self,
-        i: usize,
-        f: &mut Vector3<f64>,
-        t: &mut Vector3<f64>,
-        histories: &mut [ContactHistory; WALLS],
-        touched: &mut u8,
-    ) {
-        let p = self.particles;
-        let r = p.radius[i];
-        for (w, (history, &(n, c))) in histories.iter_mut().zip(&self.planes).enumerate() {
-            let overlap = r - (n.dot(&p.position[i]) - c);
-            if overlap <= 0.0 {
-                if *touched & (1 << w) != 0 {
-                    *history = ContactHistory::default();
-                    *touched &= !(1 << w);
-                }
-                continue;
-            }
-            *touched |= 1 << w;
-            let arm = r - 0.5 * overlap;
-            let state = ContactState {
-                overlap,
-                normal: n,
-                radius: r,
-                rolling_radius: arm,
-                mass: p.mass[i],
-                relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm * n)),
-                relative_spin: p.spin[i],
-            };
-            let out = self.law.force(&state, history, self.dt);
-            *f += out.force;
-            *t += (-arm * n).cross(&out.tangential) + out.rolling_moment;
+    /// These walls with only those of `walls` (bit `w` for wall `w`) visited.
+    fn visiting(self, walls: u8) -> Self {
+        Self {
+            visited: walls,
+            ..self
         }
     }
+
+    /// Adds the walls' loads on the particles `indices` to their `force` and `torque`
+    /// (each particle's in wall order); `histories` and `touched` are theirs in
+    /// `GranularSystem::active_walls` and `active_wall_touched`, kept up to date.
+    fn add_loads(
+        &self,
+        indices: &[u32],
+        force: &mut [Vector3<f64>],
+        torque: &mut [Vector3<f64>],
+        histories: &mut [[ContactHistory; WALLS]],
+        touched: &mut [u8],
+    ) {
+        let p = self.particles;
+        let mut sink = WallSink {
+            planes: &self.planes,
+            force,
+            torque,
+            histories,
+        };
+        let mut batch = ContactBatch::<WallContact>::default();
+        for (k, (&i, touched)) in indices.iter().zip(touched.iter_mut()).enumerate() {
+            let i = i as usize;
+            let r = p.radius[i];
+            for (w, &(n, c)) in self.planes.iter().enumerate() {
+                if self.visited & (1 << w) == 0 {
+                    continue;
+                }
+                let overlap = r - (n.dot(&p.position[i]) - c);
+                if overlap <= 0.0 {
+                    if *touched & (1 << w) != 0 {
+                        sink.histories[k][w] = ContactHistory::default();
+                        *touched &= !(1 << w);
+                    }
+                    continue;
+                }
+                *touched |= 1 << w;
+                let arm = r - 0.5 * overlap;
+                let state = ContactState {
+                    overlap,
+                    normal: n,
+                    radius: r,
+                    rolling_radius: arm,
+                    mass: p.mass[i],
+                    relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm * n)),
+                    relative_spin: p.spin[i],
+                };
+                let history = sink.histories[k][w];
+                let tag = WallContact {
+                    particle: k,
+                    wall: w,
+                    arm,
+                };
+                batch.push(tag, &state, &history, self.law, self.dt, &mut sink);
+            }
+        }
+        batch.flush(self.law, self.dt, &mut sink);
+    }
 }
+
+/// One particle's contact with one wall, as its batch knows it.
+#[derive(Clone, Copy, Debug, Default)]
+struct WallContact {
+    /// The particle's place in the slices of [`WallSink`].
+    particle: usize,
+    wall: usize,
+    /// Centre to contact point, m.
+    arm: f64,
+}
+
+/// The loads and wall histories the walls' contacts go to.
+struct WallSink<'a> {
+    planes: &'a [(Vector3<f64>, f64); WALLS],
+    force: &'a mut [Vector3<f64>],
+    torque: &'a mut [Vector3<f64>],
+    histories: &'a mut [[ContactHistory; WALLS]],
+}
+
+impl ContactSink<WallContact> for WallSink<'_> {
+    fn take(&mut self, c: WallContact, out: &ContactForce, history: &ContactHistory) {
+        let n = self.planes[c.wall].0;
+        self.force[c.particle] += out.force;
+        self.torque[c.particle] += (-c.arm * n).cross(&out.tangential) + out.rolling_moment;
+        self.histories[c.particle][c.wall] = *history;
+    }
+}
+
+/// Every wall of a [`Container`], as a bit set.
+const ALL_WALLS: u8 = (1 << WALLS) - 1;
 
 /// Which of `walls` differ from the default history, as the bits of
 /// `GranularSystem::active_wall_touched`.
@@ -546,79 +654,32 @@ fn touched_walls(walls: &[ContactHistory; WALLS]) -> u8 {
         .fold(0, |bits, (w, _)| bits | 1 << w)
 }
 
-/// Squared centre distances beyond `(r_i + r_j)^2` by more than this factor are surely
-/// apart: the rounding of the square and of the root is a few 1e-16.
-const SURELY_APART: f64 = 1.0 + 1e-12;
-
-/// The load of pair `(i, j)`; `None` when they do not touch (no load at all).
-/// `may_have_history` is the pair's `NeighbourList::may_have_history`, kept up to date.
-#[allow(clippy::too_many_arguments)]
-fn pair_load(
-    p: &Particles,
-    active: &[bool],
-    law: &ContactLaw,
-    i: usize,
-    j: usize,
-    history: &mut ContactHistory,
-    may_have_history: &mut bool,
-    dt: f64,
-) -> Option<PairLoad> {
-    let d = p.position[i] - p.position[j];
-    let reach = p.radius[i] + p.radius[j];
-    let apart = |history: &mut ContactHistory, may_have_history: &mut bool| {
-        if *may_have_history {
-            *history = ContactHistory::default();
-            *may_have_history = false;
-        }
-        None
-    };
-    // Most listed pairs are within the skin but apart: no square root for them. The test
-    // is conservative, so the pairs it passes on meet the exact one below.
-    if d.norm_squared() > reach * reach * SURELY_APART {
-        return apart(history, may_have_history);
-    }
-    let dist = d.norm();
-    let overlap = reach - dist;
-    if overlap <= 0.0 || dist == 0.0 {
-        return apart(history, may_have_history);
-    }
-    *may_have_history = true;
-    let n = d / dist;
-    let arm_i = p.radius[i] - 0.5 * overlap;
-    let arm_j = p.radius[j] - 0.5 * overlap;
-    // A frozen partner is an immovable obstacle: the effective mass is the moving one's.
-    let mass = match (active[i], active[j]) {
-        (true, true) => p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-        (true, false) => p.mass[i],
-        _ => p.mass[j],
-    };
-    let state = ContactState {
-        overlap,
-        normal: n,
-        radius: p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
-        rolling_radius: 0.5 * (arm_i + arm_j),
-        mass,
-        relative_velocity: p.velocity[i] + p.spin[i].cross(&(-arm_i * n))
-            - p.velocity[j]
-            - p.spin[j].cross(&(arm_j * n)),
-        relative_spin: p.spin[i] - p.spin[j],
-    };
-    let ContactForce {
-        force,
-        tangential,
-        rolling_moment,
-    } = law.force(&state, history, dt);
-    Some(PairLoad {
-        force_on_first: force,
-        torque_on_first: (-arm_i * n).cross(&tangential) + rolling_moment,
-        torque_on_second: (arm_j * n).cross(&(-tangential)) - rolling_moment,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::bed::{BedSpec, generate};
+
+    /// A settled 0.4 x 0.25 m bed, 6 cm deep, of the default gravel.
+    fn small_bed() -> (BedSpec, crate::bed::Bed) {
+        let spec = BedSpec {
+            length: 0.4,
+            width: 0.25,
+            depth: 0.06,
+            ..BedSpec::default()
+        };
+        let bed = generate(&spec, &mut |_| {}).expect("bed");
+        (spec, bed)
+    }
+
+    /// Every bit of every particle's position, velocity and spin.
+    fn state_bits(p: &Particles) -> [Vec<u64>; 3] {
+        let bits = |v: &[Vector3<f64>]| -> Vec<u64> {
+            v.iter()
+                .flat_map(|x| x.iter().map(|c| c.to_bits()))
+                .collect()
+        };
+        [bits(&p.position), bits(&p.velocity), bits(&p.spin)]
+    }
 
     /// With a moving region that jumps about, every rebuild lists exactly the pairs within
     /// reach that involve an active particle (brute force over the whole bed), the active set
@@ -685,19 +746,61 @@ mod tests {
         assert!(checked > 10, "{checked} rebuilds checked");
     }
 
+    /// Skipping the walls out of reach changes nothing: a bed whose particles are flung at
+    /// the walls, stepped as the system steps it and with every wall visited at every step,
+    /// ends the same to the bit, while walls did drop out of reach and came back.
+    #[test]
+    fn leaving_out_the_walls_out_of_reach_changes_no_bit() {
+        let (spec, bed) = small_bed();
+        let run = |every_wall: bool| {
+            let mut sys = spec.system(bed.particles.clone());
+            let n = sys.particles.len();
+            for i in (0..n).step_by(4) {
+                let s = if i % 3 == 0 { 1.0 } else { -1.0 };
+                sys.particles.velocity[i] = Vector3::new(0.5 * s, -0.4 * s, 0.3);
+            }
+            let (mut skipped, mut came_back) = (0, 0);
+            let mut last = ALL_WALLS;
+            for k in 0..1500 {
+                let x0 = 0.02 + 0.0002 * k as f64;
+                sys.set_active_region(Some(Region {
+                    lo: Vector3::new(x0, -0.08, f64::NEG_INFINITY),
+                    hi: Vector3::new(x0 + 0.15, 0.12, 1.0),
+                }));
+                sys.prepare();
+                if every_wall {
+                    sys.walls_in_reach.0 = ALL_WALLS;
+                }
+                let reach = sys.walls_to_visit();
+                skipped += usize::from(reach != ALL_WALLS);
+                came_back += usize::from(reach & !last != 0);
+                last = reach;
+                sys.compute_forces();
+                sys.integrate();
+            }
+            (state_bits(&sys.particles), skipped, came_back)
+        };
+        let skipping = run(false);
+        let every = run(true);
+        assert!(
+            skipping.1 > 100,
+            "walls skipped in only {} steps",
+            skipping.1
+        );
+        assert!(skipping.2 > 0, "no wall came back into reach");
+        assert!(
+            skipping.0 == every.0,
+            "positions, velocities or spins differ"
+        );
+    }
+
     /// The one-thread path (each pair's load added as it goes) and the several-thread path
     /// (loads stored per pair, summed per particle) give the same bed to the bit: a moving
     /// region that jumps about, particles flung at the floor and the walls, contacts made and
     /// broken, histories carried across rebuilds.
     #[test]
     fn one_thread_and_two_give_the_same_bed_to_the_bit() {
-        let spec = BedSpec {
-            length: 0.4,
-            width: 0.25,
-            depth: 0.06,
-            ..BedSpec::default()
-        };
-        let bed = generate(&spec, &mut |_| {}).expect("bed");
+        let (spec, bed) = small_bed();
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -726,25 +829,12 @@ mod tests {
                         .filter(|&&bits| bits & !1 != 0)
                         .count();
                 }
-                let bits = |v: &[Vector3<f64>]| -> Vec<u64> {
-                    v.iter()
-                        .flat_map(|x| x.iter().map(|c| c.to_bits()))
-                        .collect()
-                };
-                let p = &sys.particles;
-                (
-                    bits(&p.position),
-                    bits(&p.velocity),
-                    bits(&p.spin),
-                    wall_contacts,
-                )
+                (state_bits(&sys.particles), wall_contacts)
             })
         };
         let one = run(1);
         let two = run(2);
-        assert!(one.3 > 100, "only {} side or end wall contacts", one.3);
-        assert!(one.0 == two.0, "positions differ");
-        assert!(one.1 == two.1, "velocities differ");
-        assert!(one.2 == two.2, "spins differ");
+        assert!(one.1 > 100, "only {} side or end wall contacts", one.1);
+        assert!(one.0 == two.0, "positions, velocities or spins differ");
     }
 }
