@@ -5,6 +5,7 @@
 use glissade_model::urdf_rs;
 use nalgebra::Vector3;
 
+use crate::face_clusters::FaceClusters;
 use crate::floating_base::LinkPose;
 use glissade_model::composite::TRUNK_PART;
 use glissade_model::leg::Leg;
@@ -46,6 +47,8 @@ pub enum Shape {
         lo: Vector3<f64>,
         /// Upper corner, m.
         hi: Vector3<f64>,
+        /// The faces grouped by direction, for [`Shape::touch`].
+        clusters: FaceClusters,
     },
 }
 
@@ -98,13 +101,12 @@ impl Shape {
                     (radius + depth, n, f64::INFINITY)
                 }
             }
-            Shape::Convex { faces, .. } => {
+            Shape::Convex {
+                faces, clusters, ..
+            } => {
                 // Signed distance to the hull (exact inside; outside, the largest face
                 // distance, which on a smooth hull of many faces is close to it).
-                let (n, s) = faces
-                    .iter()
-                    .map(|(n, c)| (*n, n.dot(&local) - c))
-                    .max_by(|a, b| a.1.total_cmp(&b.1))?;
+                let (n, s) = clusters.farthest(faces, &local)?;
                 (radius - s, n, f64::INFINITY)
             }
         };
@@ -244,6 +246,7 @@ pub fn robot_bodies(model: &RobotModel) -> Result<Vec<RobotBody>, ShapeError> {
         name: "belly_shell".into(),
         part: TRUNK_PART,
         shape: Shape::Convex {
+            clusters: FaceClusters::new(&faces, &vertices),
             faces,
             lo: vertices
                 .iter()
