@@ -8,7 +8,7 @@
 //! - [`bed`]: bed generation, settling and the on-disk cache;
 //! - [`bed_wings`]: a settled bed widened by copies of its interior;
 //! - [`robot_shape`]: the robot's collision geometry seen by the particles;
-//! - [`face_clusters`]: a convex hull's faces grouped by direction, for its signed distance;
+//! - [`face_grid`]: a convex hull's faces listed per cell of a grid, for its signed distance;
 //! - [`floating_base`]: a free base whose joints follow a prescribed trajectory;
 //! - [`replay`]: the two coupled, step by step;
 //! - [`bevameter`]: the soil tests (plate pressing and shearing) on a flat bed.
@@ -20,7 +20,7 @@ pub mod bevameter;
 mod contact_lanes;
 pub mod contact_law;
 pub mod container;
-pub mod face_clusters;
+pub mod face_grid;
 pub mod floating_base;
 pub mod material;
 pub mod neighbours;

@@ -5,7 +5,7 @@
 use glissade_model::urdf_rs;
 use nalgebra::Vector3;
 
-use crate::face_clusters::FaceClusters;
+use crate::face_grid::FaceGrid;
 use crate::floating_base::LinkPose;
 use glissade_model::composite::TRUNK_PART;
 use glissade_model::leg::Leg;
@@ -47,8 +47,8 @@ pub enum Shape {
         lo: Vector3<f64>,
         /// Upper corner, m.
         hi: Vector3<f64>,
-        /// The faces grouped by direction, for [`Shape::touch`].
-        clusters: FaceClusters,
+        /// The faces listed per cell of a grid around the hull, for [`Shape::touch`].
+        face_grid: FaceGrid,
     },
 }
 
@@ -102,11 +102,11 @@ impl Shape {
                 }
             }
             Shape::Convex {
-                faces, clusters, ..
+                faces, face_grid, ..
             } => {
                 // Signed distance to the hull (exact inside; outside, the largest face
                 // distance, which on a smooth hull of many faces is close to it).
-                let (n, s) = clusters.farthest(faces, &local)?;
+                let (n, s) = face_grid.farthest(faces, &local)?;
                 (radius - s, n, f64::INFINITY)
             }
         };
@@ -246,7 +246,7 @@ pub fn robot_bodies(model: &RobotModel) -> Result<Vec<RobotBody>, ShapeError> {
         name: "belly_shell".into(),
         part: TRUNK_PART,
         shape: Shape::Convex {
-            clusters: FaceClusters::new(&faces, &vertices),
+            face_grid: FaceGrid::new(&faces, &vertices),
             faces,
             lo: vertices
                 .iter()

@@ -25,7 +25,7 @@ const SLACK: f64 = 1e-9;
 /// A convex hull's faces `(n, c)` (outward normal, offset: inside is `n . x <= c`), listed
 /// per cell of a grid around the hull.
 #[derive(Clone, Debug, PartialEq, Default)]
-pub struct FaceClusters {
+pub struct FaceGrid {
     /// Lower corner of the grid, m.
     lo: Vector3<f64>,
     /// Cells along each axis.
@@ -36,7 +36,7 @@ pub struct FaceClusters {
     faces: Vec<u16>,
 }
 
-impl FaceClusters {
+impl FaceGrid {
     /// Indexes `faces` of the hull with `vertices`.
     pub fn new(faces: &[(Vector3<f64>, f64)], vertices: &[Vector3<f64>]) -> Self {
         if faces.is_empty() || vertices.is_empty() || faces.len() > usize::from(u16::MAX) {
@@ -173,7 +173,7 @@ mod tests {
         else {
             panic!("the first body is the shell hull");
         };
-        let index = FaceClusters::new(faces, vertices);
+        let index = FaceGrid::new(faces, vertices);
         let scan = |x: &Vector3<f64>| {
             faces
                 .iter()
