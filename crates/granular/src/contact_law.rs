@@ -198,8 +198,27 @@ pub fn restitution_of_damping(damping: f64) -> f64 {
 }
 
 /// The damping constant whose impact rebounds with `restitution` (bisection; the rebound
-/// falls monotonically with the damping).
+/// falls monotonically with the damping). Each restitution is fitted once per process (a
+/// few tenths of a second of impacts integrated) and remembered: the fit is a pure function
+/// of its argument, so every caller gets the same bits.
 pub fn damping_for_restitution(restitution: f64) -> f64 {
+    static FITTED: std::sync::Mutex<Vec<(u64, f64)>> = std::sync::Mutex::new(Vec::new());
+    let key = restitution.to_bits();
+    let remembered = |fitted: &[(u64, f64)]| fitted.iter().find(|(k, _)| *k == key).map(|e| e.1);
+    if let Some(a) = FITTED.lock().ok().and_then(|f| remembered(&f)) {
+        return a;
+    }
+    let a = fit_damping(restitution);
+    if let Ok(mut fitted) = FITTED.lock()
+        && remembered(&fitted).is_none()
+    {
+        fitted.push((key, a));
+    }
+    a
+}
+
+/// [`damping_for_restitution`]'s bisection.
+fn fit_damping(restitution: f64) -> f64 {
     if restitution >= 1.0 {
         return 0.0;
     }
@@ -224,6 +243,11 @@ mod tests {
         for e in [0.3, 0.46, 0.6, 0.9] {
             let a = damping_for_restitution(e);
             assert!((restitution_of_damping(a) - e).abs() < 1e-6, "e {e}");
+            // Remembered: the same bits as a fresh fit.
+            assert_eq!(
+                damping_for_restitution(e).to_bits(),
+                fit_damping(e).to_bits()
+            );
         }
         assert!((restitution_of_damping(0.0) - 1.0).abs() < 1e-6);
     }

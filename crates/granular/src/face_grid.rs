@@ -4,18 +4,19 @@
 //! finds.
 //!
 //! Why: the belly shell's hull has 444 faces, and every particle near the belly asked all of
-//! them at every step. A face's value `n . x - c` is linear in `x`, so over a box it is
-//! least and greatest at corners. In a cell, the largest of the faces' least values, `L`,
-//! is a floor under the farthest face's value anywhere in the cell; a face whose greatest
-//! value in the cell is below `L` is never the farthest there, nor tied with it. Each cell
-//! keeps the others, and a point scans its cell's list in face order with the full scan's
-//! tie rule (the last of equal values wins): the answer is the full scan's to the bit.
-//! Points outside the grid scan every face.
+//! them at every step. A face's value `n . x - c` is linear in `x`, so over a cell it stays
+//! within `(|n_x| + |n_y| + |n_z|) h / 2` of its value at the centre (`h` the cell's edge).
+//! In a cell, the largest of the faces' least values, `L`, is a floor under the farthest
+//! face's value anywhere in the cell; a face whose greatest value in the cell is below `L`
+//! is never the farthest there, nor tied with it. Each cell keeps the others, and a point
+//! scans its cell's list in face order with the full scan's tie rule (the last of equal
+//! values wins): the answer is the full scan's to the bit. Points outside the grid scan
+//! every face. With 1 cm cells a point near the belly's hull computes about 70 faces.
 
 use nalgebra::Vector3;
 
 /// Edge of a grid cell, m.
-const CELL: f64 = 0.005;
+const CELL: f64 = 0.01;
 /// How far the grid reaches beyond the hull's vertices, m: more than a particle's radius
 /// plus the skin, the farthest a candidate particle's centre can be.
 const MARGIN: f64 = 0.05;
@@ -51,32 +52,29 @@ impl FaceGrid {
             .fold(Vector3::repeat(f64::NEG_INFINITY), |a, v| a.sup(v))
             + Vector3::repeat(MARGIN);
         let dims: [usize; 3] = std::array::from_fn(|k| ((hi[k] - lo[k]) / CELL).ceil() as usize);
+        // Over a cell, face f's value lies within `half_width[f]` of its value at the
+        // centre (widened by the slack on every side).
+        let half_width: Vec<f64> = faces
+            .iter()
+            .map(|(n, _)| n.abs().sum() * (0.5 * CELL + SLACK))
+            .collect();
         let mut start = vec![0u32];
         let mut listed = Vec::new();
-        let mut least = vec![0.0; faces.len()];
-        let mut greatest = vec![0.0; faces.len()];
+        let mut at_centre = vec![0.0; faces.len()];
         for z in 0..dims[2] {
             for y in 0..dims[1] {
                 for x in 0..dims[0] {
-                    let corner = lo + Vector3::new(x as f64, y as f64, z as f64) * CELL;
-                    let (a, b) = (
-                        corner - Vector3::repeat(SLACK),
-                        corner + Vector3::repeat(CELL + SLACK),
-                    );
+                    let centre = lo
+                        + (Vector3::new(x as f64, y as f64, z as f64) + Vector3::repeat(0.5))
+                            * CELL;
+                    let mut floor = f64::NEG_INFINITY;
                     for (f, (n, c)) in faces.iter().enumerate() {
-                        let (mut low, mut high) = (-c, -c);
-                        for k in 0..3 {
-                            let (p, q) = (n[k] * a[k], n[k] * b[k]);
-                            low += p.min(q);
-                            high += p.max(q);
-                        }
-                        least[f] = low;
-                        greatest[f] = high;
+                        at_centre[f] = n.dot(&centre) - c;
+                        floor = floor.max(at_centre[f] - half_width[f]);
                     }
-                    let floor = least.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                     listed.extend(
                         (0..faces.len())
-                            .filter(|&f| greatest[f] >= floor - SLACK)
+                            .filter(|&f| at_centre[f] + half_width[f] >= floor - SLACK)
                             .map(|f| f as u16),
                     );
                     start.push(listed.len() as u32);
