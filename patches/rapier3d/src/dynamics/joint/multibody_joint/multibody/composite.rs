@@ -27,9 +27,7 @@ use super::Multibody;
 use crate::alloc_prelude::*;
 use crate::dynamics::RigidBodySet;
 use crate::math::{Real, SPATIAL_DIM};
-use crate::utils::{
-    AngularInertiaOps, CrossProduct, CrossProductMatrix, IndexMut2, mat_to_na, vect_to_na,
-};
+use crate::utils::{AngularInertiaOps, CrossProduct, CrossProductMatrix, mat_to_na, vect_to_na};
 use na::{Matrix3, SMatrix, SVector, Vector3};
 
 type Spatial = SMatrix<Real, SPATIAL_DIM, SPATIAL_DIM>;
@@ -57,6 +55,13 @@ pub(super) struct CompositeWorkspace {
     twists: Vec<Twist>,
     /// Per link: its centre of mass minus the reference point.
     lever: Vec<Vector3<Real>>,
+    /// Per link and DoF (`link * ndofs + dof`): the columns of the link's Coriolis matrices
+    /// (linear, angular), the stock path's `coriolis_v` and `coriolis_w`; meaningful on the
+    /// link's ancestor DoFs only (the stock matrices are zero elsewhere, and nothing here
+    /// reads elsewhere). Plain vectors: the stock matrices' column views cost more to make
+    /// than their products.
+    coriolis_linear: Vec<Vector3<Real>>,
+    coriolis_angular: Vec<Vector3<Real>>,
 }
 
 /// The spatial inertia about the reference point of a body with per-axis mass `mass` and
@@ -83,17 +88,16 @@ fn twist(linear: &Vector3<Real>, angular: &Vector3<Real>) -> Twist {
 }
 
 impl Multibody {
-    /// Link `i`'s Coriolis matrices (`coriolis_v`, `coriolis_w`) from its parent's, as the
-    /// stock recursion of `update_mass_matrix` forms them, on the link's ancestor DoFs, with
-    /// the products that act on the same column added up first. Columns outside the
-    /// ancestor DoFs are left zero, as the stock recursion leaves them.
+    /// Link `i`'s Coriolis matrices (`coriolis_v`, `coriolis_w` of the stock recursion in
+    /// `update_mass_matrix`, here the workspace's columns) from its parent's, on the link's
+    /// ancestor DoFs, with the products that act on the same column added up first.
     fn update_link_coriolis(&mut self, i: usize, bodies: &RigidBodySet) {
+        let ndofs = self.ndofs;
         let link = &self.links[i];
         let rb = &bodies[link.rigid_body];
         let angvel = vect_to_na(rb.vels.angvel);
-        // Plain memsets (nalgebra's `fill` walks an element iterator).
-        self.coriolis_v[i].as_mut_slice().fill(0.0);
-        self.coriolis_w[i].as_mut_slice().fill(0.0);
+        let ws = &mut self.composite;
+        let own = i * ndofs;
         if i != 0 {
             let parent_id = link.parent_internal_id;
             let parent_link = &self.links[parent_id];
@@ -107,46 +111,52 @@ impl Multibody {
                 + vect_to_na(joint_linvel).gcross_matrix_tr()
                 + parent_w * shift_cross_tr;
             let joint_spin = vect_to_na(link.joint_velocity.angvel).gcross_matrix();
-            let (coriolis_v, parent_coriolis_v) = self.coriolis_v.index_mut2(i, parent_id);
-            let (coriolis_w, parent_coriolis_w) = self.coriolis_w.index_mut2(i, parent_id);
+            let parent = parent_id * ndofs;
             let parent_j = &self.body_jacobians[parent_id];
             for col in self.ancestor_dofs[parent_id].iter().cloned().flatten() {
-                let parent_cw = parent_coriolis_w.column(col);
+                let parent_cv = ws.coriolis_linear[parent + col];
+                let parent_cw = ws.coriolis_angular[parent + col];
                 let parent_jw = parent_j.fixed_view::<3, 1>(3, col);
-                coriolis_v.set_column(
-                    col,
-                    &(parent_coriolis_v.column(col)
-                        + shift_cross_tr * parent_cw
-                        + on_parent_w * parent_jw),
-                );
-                coriolis_w.set_column(col, &(parent_cw - joint_spin * parent_jw));
+                ws.coriolis_linear[own + col] =
+                    parent_cv + shift_cross_tr * parent_cw + on_parent_w * parent_jw;
+                ws.coriolis_angular[own + col] = parent_cw - joint_spin * parent_jw;
             }
-            if !link.joint.kinematic {
-                let ndofs = link.joint.ndofs();
+            let ndofs_joint = link.joint.ndofs();
+            if link.joint.kinematic {
+                // The stock matrices leave a kinematic joint's own columns zero.
+                for col in link.assembly_id..link.assembly_id + ndofs_joint {
+                    ws.coriolis_linear[own + col] = Vector3::zeros();
+                    ws.coriolis_angular[own + col] = Vector3::zeros();
+                }
+            } else {
                 let mut tmp = SMatrix::<Real, SPATIAL_DIM, SPATIAL_DIM>::zeros();
-                let mut joint_j = tmp.columns_mut(0, ndofs);
+                let mut joint_j = tmp.columns_mut(0, ndofs_joint);
                 link.joint.jacobian(
                     &(parent_link.local_to_world.rotation * link.joint.data.local_frame1.rotation),
                     &mut joint_j,
                 );
-                for k in 0..ndofs {
+                for k in 0..ndofs_joint {
                     let col = link.assembly_id + k;
                     let j = joint_j.column(k);
                     let (j_v, j_w) = (j.fixed_rows::<3>(0), j.fixed_rows::<3>(3));
-                    coriolis_v.set_column(col, &(parent_w * j_v * 2.0));
-                    coriolis_w.set_column(col, &(parent_w * j_w));
+                    ws.coriolis_linear[own + col] = parent_w * j_v * 2.0;
+                    ws.coriolis_angular[own + col] = parent_w * j_w;
                 }
+            }
+        } else {
+            for col in self.ancestor_dofs[i].iter().cloned().flatten() {
+                ws.coriolis_linear[own + col] = Vector3::zeros();
+                ws.coriolis_angular[own + col] = Vector3::zeros();
             }
         }
         let shift_cross_tr = vect_to_na(link.shift23).gcross_matrix_tr();
         let on_w = vect_to_na(rb.vels.angvel.gcross(link.shift23)).gcross_matrix_tr()
             + angvel.gcross_matrix() * shift_cross_tr;
-        let (coriolis_v, coriolis_w) = (&mut self.coriolis_v[i], &self.coriolis_w[i]);
         let j = &self.body_jacobians[i];
         for col in self.ancestor_dofs[i].iter().cloned().flatten() {
-            let add = shift_cross_tr * coriolis_w.column(col) + on_w * j.fixed_view::<3, 1>(3, col);
-            let mut cv = coriolis_v.column_mut(col);
-            cv += add;
+            let add = shift_cross_tr * ws.coriolis_angular[own + col]
+                + on_w * j.fixed_view::<3, 1>(3, col);
+            ws.coriolis_linear[own + col] += add;
         }
     }
 
@@ -165,6 +175,12 @@ impl Multibody {
             .coriolis_wrench
             .resize(nlinks * ndofs, [0.0; SPATIAL_DIM]);
         self.composite.twists.resize(ndofs, [0.0; SPATIAL_DIM]);
+        for columns in [
+            &mut self.composite.coriolis_linear,
+            &mut self.composite.coriolis_angular,
+        ] {
+            columns.resize(nlinks * ndofs, Vector3::zeros());
+        }
 
         // Each link's own terms, about the root's centre of mass, and each DoF's twist.
         for i in 0..nlinks {
@@ -188,11 +204,12 @@ impl Multibody {
             ws.inertia[i] = spatial_inertia(&mass, &inertia, &d);
             ws.gyroscopic_dt[i] = mat_to_na(gyroscopic * dt);
 
-            let (coriolis_v, coriolis_w) = (&self.coriolis_v[i], &self.coriolis_w[i]);
+            let coriolis_v = &ws.coriolis_linear[i * ndofs..(i + 1) * ndofs];
+            let coriolis_w = &ws.coriolis_angular[i * ndofs..(i + 1) * ndofs];
             let wrenches = &mut ws.coriolis_wrench[i * ndofs..(i + 1) * ndofs];
             for col in self.ancestor_dofs[i].iter().cloned().flatten() {
-                let force = coriolis_v.column(col).component_mul(&mass) * dt;
-                let torque = inertia * coriolis_w.column(col) * dt + d.cross(&force);
+                let force = coriolis_v[col].component_mul(&mass) * dt;
+                let torque = inertia * coriolis_w[col] * dt + d.cross(&force);
                 wrenches[col] = twist(&force, &torque);
             }
             let jacobian = &self.body_jacobians[i];
@@ -221,6 +238,8 @@ impl Multibody {
 
         // Entry (r, c) for every DoF r of a link and every ancestor DoF c of it (its own
         // included): the link's subtree is the set of links below both.
+        let augmented = self.augmented_mass.as_mut_slice();
+        let acc_augmented = self.acc_augmented_mass.as_mut_slice();
         for n in 0..nlinks {
             let link = &self.links[n];
             let own = link.assembly_id..link.assembly_id + link.joint.ndofs();
@@ -237,12 +256,14 @@ impl Multibody {
                     let twist_c = &ws.twists[c];
                     let omega_c = Vector3::new(twist_c[3], twist_c[4], twist_c[5]);
                     let plain = dot6(&inertia_twist_r, twist_c);
-                    self.augmented_mass[(r, c)] += plain;
-                    self.acc_augmented_mass[(r, c)] +=
+                    // Column-major entries (r, c) and (c, r), one bounds check each.
+                    let (rc, cr) = (c * ndofs + r, r * ndofs + c);
+                    augmented[rc] += plain;
+                    acc_augmented[rc] +=
                         plain + gyro_tr_omega_r.dot(&omega_c) + dot6(twist_r, &wrenches[c]);
                     if !own.contains(&c) {
-                        self.augmented_mass[(c, r)] += plain;
-                        self.acc_augmented_mass[(c, r)] +=
+                        augmented[cr] += plain;
+                        acc_augmented[cr] +=
                             plain + omega_c.dot(&gyro_omega_r) + dot6(twist_c, &wrenches[r]);
                     }
                 }
