@@ -1,6 +1,6 @@
 //! The DEM's contacts four at a time: [`ContactLaw::force`], operation for operation, on
 //! arrays of four lanes, for the particle pairs of [`crate::system`] (with their geometry)
-//! and for the contacts of particles with the walls and the robot.
+//! and for any other contact given as a [`ContactState`] (the container's walls).
 //!
 //! Why: a contact costs about ten square roots and ten divisions in dependent chains, and
 //! one pair at a time the step waits on them (most of a replay's time, `BENCHMARKS.md`).
@@ -14,8 +14,8 @@ use crate::contact_law::{ContactForce, ContactHistory, ContactLaw, ContactState}
 use crate::particles::Particles;
 use nalgebra::Vector3;
 
-/// Pairs computed side by side.
-pub(crate) const LANES: usize = 4;
+/// Contacts computed side by side.
+const LANES: usize = 4;
 type Lanes = [f64; LANES];
 type Mask = [bool; LANES];
 
@@ -27,16 +27,19 @@ struct V3 {
     z: Lanes,
 }
 
+/// A value per lane.
 #[inline(always)]
 fn each(f: impl Fn(usize) -> f64) -> Lanes {
     std::array::from_fn(f)
 }
 
+/// A flag per lane.
 #[inline(always)]
 fn each_mask(f: impl Fn(usize) -> bool) -> Mask {
     std::array::from_fn(f)
 }
 
+/// `yes` where the mask is set, `no` elsewhere.
 #[inline(always)]
 fn select(mask: &Mask, yes: &Lanes, no: &Lanes) -> Lanes {
     each(|k| if mask[k] { yes[k] } else { no[k] })
@@ -269,7 +272,7 @@ pub(crate) trait ContactSink<T> {
     fn take(&mut self, tag: T, force: &ContactForce, history: &ContactHistory);
 }
 
-/// Contacts of particles with other bodies (the walls, the robot), four at a time: each
+/// Contacts of particles with other bodies (the walls), four at a time: each
 /// contact's [`ContactState`] and history in, [`ContactLaw::force`]'s result out, to the bit.
 /// `T` tags a contact for its sink.
 #[derive(Debug, Default)]
