@@ -699,11 +699,14 @@ mod tests {
                     } else {
                         sticks += 1;
                     }
-                    clamped += usize::from(
-                        e.force.dot(&states[k].normal) == e.tangential.dot(&states[k].normal),
-                    );
+                    // A normal force clamped to zero leaves the tangential force alone.
+                    clamped += usize::from(e.force == e.tangential);
+                    // A rolling moment held at its limit mu_r r_r F_n.
+                    let c = &states[k];
+                    let normal = (e.force - e.tangential).dot(&c.normal);
+                    let limit = law.surface.rolling_resistance * c.rolling_radius * normal;
                     capped += usize::from(
-                        history.rolling.norm() > 0.0 && force.rolling_moment.norm() > 0.0,
+                        limit > 0.0 && (history.rolling.norm() - limit).abs() <= 1e-9 * limit,
                     );
                 }
             }
