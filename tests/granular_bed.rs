@@ -3,6 +3,7 @@
 //! exactly as a free body (no spurious forces).
 
 use glissade::granular::bed::{BedSpec, generate};
+use glissade::granular::bed_tiles::{self, end_strip, join_tiles, tile_count, tile_spec};
 use glissade::granular::bed_wings::{SEAM_BAND_DIAMETERS, add_wings, period, seam};
 use glissade::granular::replay::{JointTrajectory, Replay, ReplaySettings};
 use glissade::granular::{Container, GranularSystem};
@@ -278,18 +279,6 @@ fn a_bed_with_wings_is_its_core_tiled_and_at_rest() {
     }
     // At rest: set free everywhere for 0.03 s, the widened bed moves no more than its core
     // does (a bed on a 20 degree slope creeps a little at its surface).
-    let free_drift = |bed: &glissade::granular::bed::Bed| {
-        let mut sys = bed.spec.system(bed.particles.clone());
-        for _ in 0..(0.03 / sys.dt) as usize {
-            sys.step();
-        }
-        let p = &sys.particles;
-        let mean_speed = p.velocity.iter().map(|v| v.norm()).sum::<f64>() / p.len() as f64;
-        let drift = (0..p.len())
-            .map(|i| (p.position[i] - bed.particles.position[i]).norm())
-            .fold(0.0, f64::max);
-        (mean_speed, drift)
-    };
     let (core_speed, core_drift) = free_drift(&core);
     let (wide_speed, wide_drift) = free_drift(&wide);
     eprintln!(
@@ -300,5 +289,135 @@ fn a_bed_with_wings_is_its_core_tiled_and_at_rest() {
     assert!(
         wide_drift < (2.0 * core_drift).max(0.05 * d),
         "a particle moved {wide_drift} m (core: {core_drift} m)"
+    );
+}
+
+/// The largest move of any particle, and the mean speed, of `bed` set free everywhere for
+/// 0.03 s.
+fn free_drift(bed: &glissade::granular::bed::Bed) -> (f64, f64) {
+    let mut sys = bed.spec.system(bed.particles.clone());
+    for _ in 0..(0.03 / sys.dt) as usize {
+        sys.step();
+    }
+    let p = &sys.particles;
+    let mean_speed = p.velocity.iter().map(|v| v.norm()).sum::<f64>() / p.len() as f64;
+    let drift = (0..p.len())
+        .map(|i| (p.position[i] - bed.particles.position[i]).norm())
+        .fold(0.0, f64::max);
+    (mean_speed, drift)
+}
+
+/// The mean top of the particles of `bed`'s top layer (tops within a diameter of its depth)
+/// whose centres lie in the middle 60 % of its width at an `x` that `at` selects, m.
+fn surface(bed: &glissade::granular::bed::Bed, at: impl Fn(f64) -> bool) -> f64 {
+    let (s, p) = (&bed.spec, &bed.particles);
+    let tops: Vec<f64> = (0..p.len())
+        .filter(|&i| at(p.position[i].x) && p.position[i].y.abs() < 0.3 * s.width)
+        .map(|i| p.position[i].z + p.radius[i])
+        .filter(|&top| top > s.depth - s.particle_diameter)
+        .collect();
+    tops.iter().sum::<f64>() / tops.len() as f64
+}
+
+/// Long on purpose: the tiled bed's make-up, its seams and its rest, on one costly bed.
+#[test]
+fn a_bed_of_tiles_is_its_tile_repeated_and_at_rest() {
+    // A 2 m bed of 10 mm gravel at 20 degrees from tiles of at most 1.2 m: two tiles of
+    // 1.2 m (each end strip 0.2 m), joined 1 m from the uphill wall.
+    let spec = BedSpec {
+        slope_deg: 20.0,
+        length: 2.0,
+        width: 0.15,
+        depth: 0.05,
+        particle_diameter: 0.01,
+        tile_length: Some(1.2),
+        ..BedSpec::default()
+    };
+    assert_eq!(tile_count(&spec), 2);
+    let tile = generate(&tile_spec(&spec), &mut |_| {}).expect("tile");
+    assert!((tile.spec.length - 1.2).abs() < 1e-12);
+    let long = join_tiles(&spec, &tile, &mut |_| {});
+    let d = spec.particle_diameter;
+    let seam = bed_tiles::seams(&spec)[0];
+    let period = bed_tiles::period(&spec);
+    assert!((seam - 1.0).abs() < 1e-12 && (period - 0.8).abs() < 1e-12);
+    let band = SEAM_BAND_DIAMETERS * d;
+    // Away from the seam (frozen while it settled) the long bed is the tile up to the
+    // seam, and the tile shifted by one period beyond it, to the bit.
+    let bits = |c: &Vector3<f64>| [c.x.to_bits(), c.y.to_bits(), c.z.to_bits()];
+    let present: std::collections::HashSet<[u64; 3]> =
+        long.particles.position.iter().map(bits).collect();
+    let mut copies = 0;
+    for c in &tile.particles.position {
+        for (shift, inside) in [(0.0, c.x <= seam), (period, c.x + period >= seam)] {
+            let x = c.x + shift;
+            if inside && (x - seam).abs() > band {
+                let moved = Vector3::new(x, c.y, c.z);
+                assert!(
+                    present.contains(&bits(&moved)),
+                    "{moved:?} is not in the bed"
+                );
+                copies += 1;
+            }
+        }
+    }
+    eprintln!(
+        "tiles: tile {}, bed {} particles, {copies} copied away from the seam",
+        tile.particles.len(),
+        long.particles.len()
+    );
+    // The end strips are left out of the copies: the bed holds fewer particles than two
+    // tiles, by about the two strips' share.
+    let strips = 2.0 * end_strip(&spec) / tile.spec.length;
+    let ratio = long.particles.len() as f64 / (2 * tile.particles.len()) as f64;
+    assert!((ratio - (1.0 - 0.5 * strips)).abs() < 0.03, "{ratio}");
+    // The seam is bulk: the packing within 1.5 diameters of it is the middle of a tile's.
+    let (y0, y1, z0, z1) = (-0.3 * spec.width, 0.3 * spec.width, d, spec.depth - 2.0 * d);
+    let fraction = |x: f64, bed: &glissade::granular::bed::Bed| {
+        solid_fraction(
+            &bed.particles,
+            Vector3::new(x - 1.5 * d, y0, z0),
+            Vector3::new(x + 1.5 * d, y1, z1),
+        )
+    };
+    let bulk = (fraction(0.5, &long) + fraction(1.5, &long)) / 2.0;
+    let at_seam = fraction(seam, &long);
+    eprintln!("packing: in the tiles {bulk:.3}, at the seam {at_seam:.3}");
+    assert!((at_seam - bulk).abs() < 0.1 * bulk, "{at_seam} vs {bulk}");
+    // No groove: the surface (the mean top of the particles in the top layer) within 1.5
+    // diameters of the seam is the tiles' to within 0.05 diameters (0.9 mm lower without
+    // the top-up: 0.09 diameters).
+    let (seam_top, tiles_top) = (
+        surface(&long, |x| (x - seam).abs() < 1.5 * d),
+        surface(&long, |x| (x - seam).abs() > 4.0 * SEAM_BAND_DIAMETERS * d),
+    );
+    eprintln!("surface: in the tiles {tiles_top:.4} m, at the seam {seam_top:.4} m");
+    assert!(
+        (seam_top - tiles_top).abs() < 0.05 * d,
+        "{seam_top} vs {tiles_top}"
+    );
+    // The seam's top-up is levelled: nothing stands above the bed, as nothing in the tile
+    // does.
+    let highest = |bed: &glissade::granular::bed::Bed| {
+        let p = &bed.particles;
+        (0..p.len())
+            .map(|i| p.position[i].z + p.radius[i])
+            .fold(0.0, f64::max)
+    };
+    let (tile_high, long_high) = (highest(&tile), highest(&long));
+    eprintln!("highest top: tile {tile_high:.4} m, bed {long_high:.4} m");
+    assert!(long_high <= tile_high.max(spec.depth) + 1e-9, "{long_high}");
+    // At rest: set free everywhere for 0.03 s, the long bed moves no more than its tile
+    // does (a bed on a 20 degree slope creeps a little at its surface).
+    let (tile_speed, tile_drift) = free_drift(&tile);
+    let (long_speed, long_drift) = free_drift(&long);
+    eprintln!(
+        "set free for 0.03 s: tile mean speed {tile_speed:.2e} m/s, largest move {tile_drift:.2e} m; \
+         long bed {long_speed:.2e} m/s, {long_drift:.2e} m"
+    );
+    assert!(long_speed < 1e-3, "mean speed {long_speed} m/s");
+    assert!(
+        long_drift < (2.0 * tile_drift).max(0.05 * d),
+        "a particle moved {long_drift} m (tile: {tile_drift} m)"
     );
 }

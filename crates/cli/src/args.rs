@@ -272,6 +272,13 @@ pub struct ReplayArgs {
     /// Replay on the settled bed alone, without the two copies of its interior beside it.
     #[arg(long)]
     pub no_bed_wings: bool,
+    /// The longest length settled at once, m: a longer bed is made of copies of a shorter
+    /// settled tile end to end (at least 120 particle diameters).
+    #[arg(long, default_value_t = GranularOptions::default().bed_tile_length.unwrap_or(3.0))]
+    pub bed_tile_length: f64,
+    /// Settle the whole bed length at once instead of tiling it.
+    #[arg(long)]
+    pub no_bed_tiles: bool,
     /// Bed depth, m.
     #[arg(long, default_value_t = GranularOptions::default().bed_depth)]
     pub bed_depth: f64,

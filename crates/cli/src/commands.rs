@@ -317,6 +317,7 @@ fn replay(args: &ReplayArgs) -> anyhow::Result<GranularRun> {
         bed_width: args.bed_width,
         bed_depth: args.bed_depth,
         bed_wings: !args.no_bed_wings,
+        bed_tile_length: (!args.no_bed_tiles).then_some(args.bed_tile_length),
         cache_dir: args.cache.clone(),
     };
     let source = match (&args.from, args.slope) {

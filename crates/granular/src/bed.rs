@@ -6,8 +6,9 @@
 //! lattice filling the box to about 1.6 times the target depth, poured under gravity tilted
 //! by the slope (bed frame: x downhill, z normal to the floor) until the particles are at
 //! rest, levelled at the target depth (particles whose top is above it are removed, like a
-//! screeded bed), and settled again. A bed with `wings` is that bed flanked by two copies
-//! of its interior ([`crate::bed_wings`]).
+//! screeded bed), and settled again. A bed longer than its `tile_length` is made of
+//! copies of a shorter settled tile end to end ([`crate::bed_tiles`]); a bed with `wings`
+//! is that bed flanked by two copies of its interior ([`crate::bed_wings`]).
 
 use std::path::PathBuf;
 
@@ -16,6 +17,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::bed_tiles::{MIN_TILE_STRIPS, end_strip, make_tiled, tile_count};
 use crate::bed_wings::{make_winged, period};
 use crate::contact_law::ContactLaw;
 use crate::container::Container;
@@ -53,6 +55,12 @@ pub struct BedSpec {
     /// `false`, which is what it holds.
     #[serde(default)]
     pub wings: bool,
+    /// The longest length along the slope settled at once, m: a longer bed is made of
+    /// copies of a shorter settled tile end to end ([`crate::bed_tiles`]). `None` settles
+    /// the whole length at once; a file written without the field reads `None`, which is
+    /// what it holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tile_length: Option<f64>,
 }
 
 /// A bed parameter outside what the model supports.
@@ -92,6 +100,7 @@ impl Default for BedSpec {
             time_step_fraction: 0.25,
             seed: 0,
             wings: false,
+            tile_length: None,
         }
     }
 }
@@ -167,6 +176,15 @@ impl BedSpec {
             s.time_step_fraction > 0.0 && s.time_step_fraction <= 0.4,
             "0 < fraction <= 0.4 of the Rayleigh step",
         )?;
+        if let Some(t) = s.tile_length {
+            check(
+                "tile_length",
+                t,
+                // (less a rounding: 6 strips of 0.2 m are 1.2000000000000002 m)
+                t >= MIN_TILE_STRIPS * end_strip(s) * (1.0 - 1e-12) && t <= 20.0,
+                "at least 6 end strips of 20 particle diameters (2.4 m at 20 mm), at most 20 m",
+            )?;
+        }
         Ok(())
     }
 
@@ -249,8 +267,14 @@ impl BedSpec {
     /// Name of the cache file of this bed.
     pub fn cache_name(&self) -> String {
         format!(
-            "bed-v1{}_a{}_g{}_L{}_W{}_D{}_d{}_s{}_E{}_f{}_seed{}.bin",
-            if self.wings { "-wings" } else { "" },
+            "bed-v1{}{}_a{}_g{}_L{}_W{}_D{}_d{}_s{}_E{}_f{}_seed{}.bin",
+            // "-wings2": the seams topped up and levelled (2026-12-18); "-wings" beds had
+            // a groove along each seam.
+            if self.wings { "-wings2" } else { "" },
+            match (tile_count(self), self.tile_length) {
+                (2.., Some(longest)) => format!("-tiles{longest}"),
+                _ => String::new(),
+            },
             self.slope_deg,
             self.gravity,
             self.length,
@@ -277,6 +301,18 @@ pub struct Bed {
 }
 
 impl Bed {
+    /// The bed of `spec` made of `particles` as they lie, their velocities and spins set to
+    /// zero (the cache stores positions and radii only).
+    pub fn at_rest(spec: &BedSpec, mut particles: Particles) -> Self {
+        particles.velocity.fill(Vector3::zeros());
+        particles.spin.fill(Vector3::zeros());
+        Self {
+            spec: *spec,
+            particles,
+            from_cache: false,
+        }
+    }
+
     /// Bulk packing fraction: solid volume of the particles whose centres lie in a core
     /// box away from the walls and the surface (x in the middle 60 %, y in the middle 60 %,
     /// z from one diameter above the floor to two below the levelled top), over its volume.
@@ -349,14 +385,18 @@ pub(crate) fn settle(
 pub fn generate(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Result<Bed, BedError> {
     spec.validate()?;
     if spec.wings {
-        return make_winged(spec, progress, |core, progress| {
-            Ok(generate_settled(core, progress))
-        });
+        make_winged(spec, progress, generate)
+    } else if tile_count(spec) > 1 {
+        make_tiled(spec, progress, |tile, progress| {
+            Ok(generate_settled(tile, progress))
+        })
+    } else {
+        Ok(generate_settled(spec, progress))
     }
-    Ok(generate_settled(spec, progress))
 }
 
-/// Pours, settles, levels and settles again the bed of `spec` (validated, no wings).
+/// Pours, settles, levels and settles again the bed of `spec` (validated, no wings, one
+/// tile).
 ///
 /// Long on purpose: pour, settle, level, settle again, one sequence with its progress reports.
 fn generate_settled(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Bed {
@@ -405,21 +445,8 @@ fn generate_settled(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Bed {
     );
     let mut sys = spec.system(levelled.sorted_spatially(cell));
     settle(&mut sys, (0.2, 1.0), 200, &mut |f| progress(0.8 + 0.2 * f));
-    let mut particles = sys.particles;
-    particles
-        .velocity
-        .iter_mut()
-        .for_each(|v| *v = Vector3::zeros());
-    particles
-        .spin
-        .iter_mut()
-        .for_each(|v| *v = Vector3::zeros());
     progress(1.0);
-    Bed {
-        spec: *spec,
-        particles,
-        from_cache: false,
-    }
+    Bed::at_rest(spec, sys.particles)
 }
 
 pub use crate::bed_cache::{decode_cache, encode_cache, load_or_generate};

@@ -8,13 +8,15 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use crate::bed::{Bed, BedError, BedSpec, generate};
+use crate::bed_tiles::{make_tiled, tile_count};
 use crate::bed_wings::make_winged;
 use crate::particles::Particles;
 
 const MAGIC: &[u8; 16] = b"GLISSADE-BED-v1\n";
 
 /// The bed of `spec` from `cache_dir`, generated (and stored there) when absent. A bed with
-/// wings is made from its core's cached bed when there is one (and caches that too).
+/// wings is made from its core's cached bed when there is one (and caches that too), and
+/// a bed of several tiles from its tile's.
 pub fn load_or_generate(
     spec: &BedSpec,
     cache_dir: &Path,
@@ -33,6 +35,10 @@ pub fn load_or_generate(
     let bed = if spec.wings {
         make_winged(spec, progress, |core, progress| {
             load_or_generate(core, cache_dir, progress)
+        })?
+    } else if tile_count(spec) > 1 {
+        make_tiled(spec, progress, |tile, progress| {
+            load_or_generate(tile, cache_dir, progress)
         })?
     } else {
         generate(spec, progress)?

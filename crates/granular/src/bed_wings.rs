@@ -11,10 +11,8 @@
 //! the plane and held by the wall's friction, so the copies leave out a strip of
 //! [`WALL_STRIP_DIAMETERS`] along each wall: they repeat the interior with the [`period`]
 //! `w - 2 c` (the settled width less the two strips), and only the two outer copies keep
-//! the strip that faces the box's wall. Where two copies meet, two unrelated cuts of the
-//! packing face each other; [`tiled`] fills the seam with the particles that fit it best
-//! from either copy, and the particles within [`SEAM_BAND_DIAMETERS`] of each seam then
-//! settle, with the rest of the bed frozen, before the bed is cached.
+//! the strip that faces the box's wall. The seams are filled and settled as every tiling's
+//! are ([`crate::tiling`]).
 //!
 //! Tried first and dropped: mirror images across the walls. A particle and its image touch
 //! with the wall's normal force, but by symmetry their contact carries no friction along
@@ -23,24 +21,14 @@
 //! fewer particles). Two straight cuts without the fill left gaps, and the seam collapsed
 //! by up to two diameters while it settled.
 
-use nalgebra::Vector3;
-
-use crate::bed::{Bed, BedSpec, settle};
+use crate::bed::{Bed, BedSpec};
 use crate::particles::Particles;
-use crate::system::Region;
+use crate::tiling::{TileCopy, Tiling};
 
-/// Half-width of the band of particles that settle about each seam, in mean diameters.
-pub const SEAM_BAND_DIAMETERS: f64 = 4.0;
-/// Shortest and longest simulated settling of one seam band, s (it is at rest when its
-/// particles' mean speed is below 1 mm/s, the bed's own criterion).
-const SEAM_SETTLE_S: (f64, f64) = (0.2, 1.5);
+pub use crate::tiling::{MAX_SEAM_OVERLAP, SEAM_BAND_DIAMETERS, SEAM_OVERLAP_DIAMETERS};
 
 /// The strip along each side wall that the copies leave out, in mean diameters.
 pub const WALL_STRIP_DIAMETERS: f64 = 2.5;
-/// Largest overlap across a seam a particle may keep, as a fraction of the smaller radius.
-pub const MAX_SEAM_OVERLAP: f64 = 0.02;
-/// How far each copy first reaches past a seam, in mean diameters.
-pub const SEAM_OVERLAP_DIAMETERS: f64 = 1.0;
 
 /// Where the middle copy meets a wing: y = +-seam, m (the settled bed's half-width less
 /// its wall strip).
@@ -70,97 +58,50 @@ pub(crate) fn make_winged<E>(
     }))
 }
 
+/// The middle copy (the core less its wall strips) and a wing on each side, shifted by one
+/// period, that keeps its outer strip.
+fn wings_tiling(spec: &BedSpec) -> Tiling {
+    let (seam, shift) = (seam(spec), period(spec));
+    Tiling {
+        axis: 1,
+        copies: vec![
+            TileCopy {
+                offset: 0.0,
+                from: -seam,
+                to: seam,
+            },
+            TileCopy {
+                offset: -shift,
+                from: f64::NEG_INFINITY,
+                to: -seam,
+            },
+            TileCopy {
+                offset: shift,
+                from: seam,
+                to: f64::INFINITY,
+            },
+        ],
+        seams: vec![-seam, seam],
+    }
+}
+
 /// The particles of `core` (settled in a box of width `w` centred on y = 0) and the two
-/// copies of it beside it, the seams not yet relaxed: the middle copy is the core less its
-/// wall strips, each wing a copy shifted by one period that keeps its outer strip.
-///
-/// At a seam both copies first reach [`SEAM_OVERLAP_DIAMETERS`] past it, so the band about
-/// it holds two layers of particles. They are then taken in order of how far each lies on
-/// its own copy's side, and a particle is kept when it overlaps none kept before it by more
-/// than [`MAX_SEAM_OVERLAP`] of the smaller radius: the seam is filled by the particles
-/// that fit it best from either copy, not left with the gaps of two straight cuts.
+/// copies of it beside it, the seams filled ([`Tiling::place`]) but not yet relaxed.
 pub fn tiled(core: &Particles, spec: &BedSpec) -> Particles {
-    let seam = seam(spec);
-    let shift = period(spec);
-    let reach = SEAM_OVERLAP_DIAMETERS * spec.particle_diameter;
-    // (position, core index, how far it lies past the seam on the other copy's side, copy:
-    // 0 the middle, 1 the left wing, 2 the right one).
-    let mut placed: Vec<(Vector3<f64>, usize, f64, u8)> = Vec::with_capacity(3 * core.len());
-    for (i, c) in core.position.iter().enumerate() {
-        if c.y.abs() <= seam + reach {
-            placed.push((*c, i, c.y.abs() - seam, 0));
-        }
-        for (side, copy) in [(-1.0, 1), (1.0, 2)] {
-            let y = c.y + side * shift;
-            if side * y >= seam - reach {
-                placed.push((Vector3::new(c.x, y, c.z), i, seam - side * y, copy));
-            }
-        }
-    }
-    // Native particles first (those on their own side, deepest first), then the ones past
-    // the seam by how little they are past it.
-    placed.sort_by(|a, b| a.2.total_cmp(&b.2));
-    let clearance = 2.0 * core.max_radius();
-    let mut kept: Vec<(u8, usize, Vector3<f64>)> = Vec::with_capacity(placed.len());
-    // Kept particles near a seam, by seam, for the overlap checks.
-    let mut near: [Vec<(Vector3<f64>, f64)>; 2] = [Vec::new(), Vec::new()];
-    for (c, i, _, copy) in placed {
-        let r = core.radius[i];
-        let k = usize::from(c.y > 0.0);
-        let at_seam = (c.y.abs() - seam).abs() < reach + clearance;
-        if at_seam {
-            let clash = near[k]
-                .iter()
-                .any(|(o, ro)| r + ro - (c - o).norm() > MAX_SEAM_OVERLAP * r.min(*ro));
-            if clash {
-                continue;
-            }
-            near[k].push((c, r));
-        }
-        kept.push((copy, i, c));
-    }
-    // Copy by copy, each in the core's order.
-    kept.sort_by_key(|&(copy, i, _)| (copy, i));
-    Particles {
-        position: kept.iter().map(|&(_, _, c)| c).collect(),
-        velocity: vec![Vector3::zeros(); kept.len()],
-        spin: vec![Vector3::zeros(); kept.len()],
-        radius: kept.iter().map(|&(_, i, _)| core.radius[i]).collect(),
-        mass: kept.iter().map(|&(_, i, _)| core.mass[i]).collect(),
-    }
+    wings_tiling(spec).place(core, spec.particle_diameter)
 }
 
 /// The bed of `spec` (which has wings) made from `core`, the settled bed of `spec.core()`:
 /// tiled, each seam settled. `progress` gets the fraction done.
 pub fn add_wings(spec: &BedSpec, core: &Bed, progress: &mut dyn FnMut(f64)) -> Bed {
-    let mut sys = spec.system(tiled(&core.particles, spec));
-    let d = spec.particle_diameter;
-    let band = SEAM_BAND_DIAMETERS * d;
-    let seams = [-seam(spec), seam(spec)];
-    for (k, seam) in seams.into_iter().enumerate() {
-        sys.set_active_region(Some(Region {
-            lo: Vector3::new(-d, seam - band, -d),
-            hi: Vector3::new(spec.length + d, seam + band, spec.depth + d),
-        }));
-        settle(&mut sys, SEAM_SETTLE_S, 100, &mut |f| {
-            progress((k as f64 + f) / seams.len() as f64)
-        });
-    }
-    let mut particles = sys.particles;
-    particles.velocity.fill(Vector3::zeros());
-    particles.spin.fill(Vector3::zeros());
-    progress(1.0);
-    Bed {
-        spec: *spec,
-        particles,
-        from_cache: false,
-    }
+    wings_tiling(spec).make_bed(spec, &core.particles, progress)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::material::Material;
+    use nalgebra::Vector3;
 
     /// A simple cubic lattice of 20 mm spheres, spacing `a`, filling `spec`'s box.
     fn lattice(spec: &BedSpec, a: f64) -> Particles {

@@ -6,7 +6,9 @@
 //! - [`neighbours`]: the Verlet pair list with carried-over contact histories;
 //! - [`system`]: one bed in motion (active region, walls, explicit step, rayon);
 //! - [`bed`]: bed generation, settling and the on-disk cache;
+//! - [`bed_tiles`]: a long bed made of copies of a shorter settled tile along the slope;
 //! - [`bed_wings`]: a settled bed widened by copies of its interior;
+//! - [`tiling`]: the copies' cut, their seams filled and settled (for both);
 //! - [`robot_shape`]: the robot's collision geometry seen by the particles;
 //! - [`face_grid`]: a convex hull's faces listed per cell of a grid, for its signed distance;
 //! - [`floating_base`]: a free base whose joints follow a prescribed trajectory;
@@ -15,6 +17,7 @@
 
 pub mod bed;
 mod bed_cache;
+pub mod bed_tiles;
 pub mod bed_wings;
 pub mod bevameter;
 mod contact_lanes;
@@ -29,6 +32,7 @@ pub mod replay;
 mod robot_contacts;
 pub mod robot_shape;
 pub mod system;
+pub mod tiling;
 
 pub use contact_law::{ContactHistory, ContactLaw};
 pub use container::Container;

@@ -56,12 +56,17 @@ impl Particles {
                 .then(ka.1.cmp(&kb.1))
                 .then(ka.2.total_cmp(&kb.2))
         });
+        self.select(&order)
+    }
+
+    /// The particles at `indices`, in that order, with their whole state.
+    pub fn select(&self, indices: &[usize]) -> Self {
         Self {
-            position: order.iter().map(|&i| self.position[i]).collect(),
-            velocity: order.iter().map(|&i| self.velocity[i]).collect(),
-            spin: order.iter().map(|&i| self.spin[i]).collect(),
-            radius: order.iter().map(|&i| self.radius[i]).collect(),
-            mass: order.iter().map(|&i| self.mass[i]).collect(),
+            position: indices.iter().map(|&i| self.position[i]).collect(),
+            velocity: indices.iter().map(|&i| self.velocity[i]).collect(),
+            spin: indices.iter().map(|&i| self.spin[i]).collect(),
+            radius: indices.iter().map(|&i| self.radius[i]).collect(),
+            mass: indices.iter().map(|&i| self.mass[i]).collect(),
         }
     }
 

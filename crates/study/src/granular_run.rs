@@ -44,6 +44,13 @@ pub struct GranularOptions {
     /// written without the key reads `false`, which is how it ran.
     #[serde(default)]
     pub bed_wings: bool,
+    /// The longest length along the slope settled at once, m: a longer bed is made of
+    /// copies of a shorter settled tile end to end, at the cost of settling one tile
+    /// (`glissade_granular::bed_tiles`). On by default (3 m: the 6.5 m bed is three tiles
+    /// of 2.7 m). A configuration written without the key reads `None` (the whole
+    /// length settled at once), which is how it ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bed_tile_length: Option<f64>,
     /// Where settled beds are cached.
     pub cache_dir: PathBuf,
 }
@@ -58,6 +65,7 @@ impl Default for GranularOptions {
             bed_width: bed.width,
             bed_depth: bed.depth,
             bed_wings: true,
+            bed_tile_length: Some(3.0),
             cache_dir: PathBuf::from("cache/granular"),
         }
     }
@@ -75,6 +83,9 @@ impl GranularOptions {
             particle_diameter: self.particle_diameter,
             youngs_modulus: self.youngs_modulus,
             wings: self.bed_wings,
+            // A bed no longer than a tile is settled whole whatever the tile length: one
+            // name and one cache file for it.
+            tile_length: self.bed_tile_length.filter(|&t| self.bed_length > t),
             ..BedSpec::default()
         }
     }

@@ -417,11 +417,13 @@ mod tests {
         // Likewise the bed's wings and the composite mass matrices: on by default, off in a
         // configuration without the key.
         assert!(c.granular.bed.bed_wings && c.composite_mass_matrix);
+        assert_eq!(c.granular.bed.bed_tile_length, Some(3.0));
         let before_the_keys: String = SweepConfig::default_text()
             .lines()
             .filter(|line| {
                 !line.starts_with("mass_matrix_every_substep")
                     && !line.starts_with("bed_wings")
+                    && !line.starts_with("bed_tile_length")
                     && !line.starts_with("composite_mass_matrix")
             })
             .map(|line| format!("{line}\n"))
@@ -429,6 +431,7 @@ mod tests {
         let old = SweepConfig::from_toml(&before_the_keys).expect("config without the keys");
         assert!(old.slide.mass_matrix_every_substep && old.walk.mass_matrix_every_substep);
         assert!(!old.granular.bed.bed_wings && !old.composite_mass_matrix);
+        assert_eq!(old.granular.bed.bed_tile_length, None);
         // A configuration written before the granular block existed still reads, without it.
         let old = c.to_toml().expect("toml");
         let old = &old[..old.find("[granular]").expect("granular table")];
