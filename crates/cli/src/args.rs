@@ -277,7 +277,7 @@ pub struct ReplayArgs {
     #[arg(long, default_value_t = GranularOptions::default().bed_tile_length.unwrap_or(3.0))]
     pub bed_tile_length: f64,
     /// Settle the whole bed length at once instead of tiling it.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "bed_tile_length")]
     pub no_bed_tiles: bool,
     /// Bed depth, m.
     #[arg(long, default_value_t = GranularOptions::default().bed_depth)]

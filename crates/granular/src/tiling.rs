@@ -139,9 +139,10 @@ impl Tiling {
     ///
     /// A seam band settles into the voids the cut left and sinks: by 3-4 mm at the surface,
     /// a groove along the seam (measured on the default beds). So, as the bed itself was
-    /// made, it is then overfilled and levelled: its top layer is copied a diameter up
-    /// (each copy kept when it overlaps nothing by more than [`MAX_SEAM_OVERLAP`]), the band
-    /// settles again, and the particles whose top is above the bed's depth are taken off.
+    /// made, it is then overfilled and levelled: its top layer is copied a largest diameter
+    /// up (each copy kept when it overlaps nothing by more than [`MAX_SEAM_OVERLAP`]), the
+    /// band settles again, and the particles whose top is above the bed's depth are taken
+    /// off, within two diameters of the band (a copy that rolled out of it froze there).
     /// Taking particles off a bed at rest leaves it at rest.
     fn settle_seams(
         &self,

@@ -84,8 +84,11 @@ impl GranularOptions {
             youngs_modulus: self.youngs_modulus,
             wings: self.bed_wings,
             // A bed no longer than a tile is settled whole whatever the tile length: one
-            // name and one cache file for it.
-            tile_length: self.bed_tile_length.filter(|&t| self.bed_length > t),
+            // name and one cache file for it. (A length that is not a number is passed on,
+            // for the bed's own check to refuse.)
+            tile_length: self
+                .bed_tile_length
+                .filter(|&t| t.is_nan() || self.bed_length > t),
             ..BedSpec::default()
         }
     }

@@ -456,6 +456,17 @@ mod tests {
             .replace("particle_diameter = 0.02", "particle_diameter = 0.5");
         let err = SweepConfig::from_toml(&coarse).expect_err("granular bed");
         assert!(err.to_string().contains("particle_diameter"), "{err}");
+        for short in ["0.5", "nan"] {
+            let tiles = SweepConfig::default_text().replace(
+                "bed_tile_length = 3.0",
+                &format!("bed_tile_length = {short}"),
+            );
+            let err = SweepConfig::from_toml(&tiles).expect_err("tiles too short");
+            assert!(
+                err.to_string().contains("tile_length") && err.to_string().contains("2.4 m"),
+                "{err}"
+            );
+        }
         let no_reps = SweepConfig::default_text().replace(
             "soil = \"lunar\"\nrepetitions = 10",
             "soil = \"lunar\"\nrepetitions = 0",
