@@ -90,23 +90,21 @@ pub(crate) fn make_tiled<E>(
 /// The copies of the tile end to end: copy `k` shifted by `k` periods owns the interval
 /// between its seams, the first and the last reach to the end walls.
 fn tiles_tiling(spec: &BedSpec) -> Tiling {
-    let (c, p) = (end_strip(spec), period(spec));
-    let n = tile_count(spec);
-    let seam = |k: usize| c + k as f64 * p;
+    let (seams, p) = (seams(spec), period(spec));
+    let n = seams.len() + 1;
     Tiling {
         axis: 0,
         copies: (0..n)
             .map(|k| TileCopy {
                 offset: k as f64 * p,
-                from: if k == 0 { f64::NEG_INFINITY } else { seam(k) },
-                to: if k + 1 == n {
-                    f64::INFINITY
+                from: if k == 0 {
+                    f64::NEG_INFINITY
                 } else {
-                    seam(k + 1)
+                    seams[k - 1]
                 },
+                to: seams.get(k).copied().unwrap_or(f64::INFINITY),
             })
             .collect(),
-        seams: seams(spec),
     }
 }
 

@@ -81,7 +81,6 @@ fn wings_tiling(spec: &BedSpec) -> Tiling {
                 to: f64::INFINITY,
             },
         ],
-        seams: vec![-seam, seam],
     }
 }
 

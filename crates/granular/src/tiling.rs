@@ -49,11 +49,19 @@ pub(crate) struct Tiling {
     /// The copies, in the order they are placed: that order settles ties between equally
     /// placed particles and is the order of the copies in the result.
     pub copies: Vec<TileCopy>,
-    /// The seams, in the order they settle.
-    pub seams: Vec<f64>,
 }
 
 impl Tiling {
+    /// The seams: where each copy's interval starts, unless it reaches to a wall, in the
+    /// copies' order (the order they settle in).
+    pub fn seams(&self) -> Vec<f64> {
+        self.copies
+            .iter()
+            .map(|copy| copy.from)
+            .filter(|from| from.is_finite())
+            .collect()
+    }
+
     /// The particles of `core` and its copies, the seams filled but not yet relaxed (the
     /// copies one after another, each in the core's order).
     pub fn place(&self, core: &Particles, diameter: f64) -> Particles {
@@ -78,10 +86,11 @@ impl Tiling {
         let clearance = 2.0 * core.max_radius();
         let mut kept: Vec<(usize, usize, Vector3<f64>)> = Vec::with_capacity(placed.len());
         // Kept particles near each seam, for the overlap checks.
-        let mut near: Vec<Vec<(Vector3<f64>, f64)>> = vec![Vec::new(); self.seams.len()];
+        let seams = self.seams();
+        let mut near: Vec<Vec<(Vector3<f64>, f64)>> = vec![Vec::new(); seams.len()];
         for (c, i, _, copy) in placed {
             let r = core.radius[i];
-            let Some((seam, distance)) = self.nearest_seam(c[a]) else {
+            let Some((seam, distance)) = nearest_seam(&seams, c[a]) else {
                 kept.push((copy, i, c));
                 continue;
             };
@@ -105,18 +114,6 @@ impl Tiling {
             radius: kept.iter().map(|&(_, i, _)| core.radius[i]).collect(),
             mass: kept.iter().map(|&(_, i, _)| core.mass[i]).collect(),
         }
-    }
-
-    /// The seam nearest to `u` (the first of two at the same distance) and its distance.
-    fn nearest_seam(&self, u: f64) -> Option<(usize, f64)> {
-        self.seams
-            .iter()
-            .map(|s| (u - s).abs())
-            .enumerate()
-            .fold(None, |best, (k, distance)| match best {
-                Some((_, d)) if d <= distance => best,
-                _ => Some((k, distance)),
-            })
     }
 
     /// The bed of `spec` made of copies of `source` (a settled bed): placed, each seam
@@ -153,8 +150,9 @@ impl Tiling {
         let d = spec.particle_diameter;
         let band = SEAM_BAND_DIAMETERS * d;
         let half_width = 0.5 * spec.box_width();
-        let stages = 2.0 * self.seams.len() as f64;
-        for (k, &seam) in self.seams.iter().enumerate() {
+        let seams = self.seams();
+        let stages = 2.0 * seams.len() as f64;
+        for (k, &seam) in seams.iter().enumerate() {
             let mut lo = Vector3::new(-d, -half_width - d, -d);
             let mut hi = Vector3::new(spec.length + d, half_width + d, spec.depth + 2.0 * d);
             lo[self.axis] = seam - band;
@@ -179,6 +177,18 @@ impl Tiling {
         }
         particles
     }
+}
+
+/// Which of `seams` is nearest to `u` (the first of two at the same distance), and how far.
+fn nearest_seam(seams: &[f64], u: f64) -> Option<(usize, f64)> {
+    seams
+        .iter()
+        .map(|s| (u - s).abs())
+        .enumerate()
+        .fold(None, |best, (k, distance)| match best {
+            Some((_, d)) if d <= distance => best,
+            _ => Some((k, distance)),
+        })
 }
 
 /// `particles` and a copy, one largest diameter higher, of each particle of the top layer
