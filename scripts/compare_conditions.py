@@ -11,12 +11,17 @@ import csv
 import sys
 from pathlib import Path
 
-KEY = ("mode", "walker", "actuators", "slope_deg", "speed_mps", "mu_s")
+# The ground's columns came later: a folder without them holds rigid runs only.
+KEY = ("mode", "walker", "actuators", "terrain", "soil", "slope_deg", "speed_mps", "mu_s")
+GROUND_DEFAULTS = {"terrain": "rigid", "soil": ""}
 
 
 def read(folder):
     with open(Path(folder) / "conditions.csv", newline="") as f:
-        return {tuple(row[k] for k in KEY): row for row in csv.DictReader(f)}
+        return {
+            tuple(row.get(k, GROUND_DEFAULTS.get(k)) for k in KEY): row
+            for row in csv.DictReader(f)
+        }
 
 
 def main():
@@ -29,15 +34,16 @@ def main():
                 print("measured in one folder only:", dict(zip(KEY, key)))
             continue
         rel = (float(a["cot_mean"]) - float(b["cot_mean"])) / float(b["cot_mean"])
-        by_mode.setdefault(key[0], []).append((rel, key))
-    for mode, diffs in by_mode.items():
+        by_mode.setdefault((key[0], key[3]), []).append((rel, dict(zip(KEY, key))))
+    for (mode, terrain), diffs in by_mode.items():
         mean = sum(r for r, _ in diffs) / len(diffs)
         mean_abs = sum(abs(r) for r, _ in diffs) / len(diffs)
         worst = max(diffs, key=lambda d: abs(d[0]))
         print(
-            f"{mode}: {len(diffs)} conditions, mean difference {100 * mean:+.2f} %, "
+            f"{mode} on {terrain}: {len(diffs)} conditions, mean difference {100 * mean:+.2f} %, "
             f"mean |difference| {100 * mean_abs:.2f} %, largest {100 * worst[0]:+.2f} % "
-            f"at slope {worst[1][3]} deg, speed {worst[1][4]} m/s, mu_s {worst[1][5]}"
+            f"at slope {worst[1]['slope_deg']} deg, speed {worst[1]['speed_mps']} m/s, "
+            f"mu_s {worst[1]['mu_s']}"
         )
 
 

@@ -9,13 +9,15 @@ use glissade::granular::replay::{JointTrajectory, Replay, ReplaySettings};
 use glissade::granular::{Container, GranularSystem};
 use glissade::model::composite::composite_body;
 use glissade::model::{NUM_JOINTS, RobotModel};
+use glissade::study::granular_run::STUDY_TIME_STEP_FRACTION;
 use nalgebra::Vector3;
 
 const LUNAR_G: f64 = 1.62;
 
 /// A settled block of 10 mm gravel, 16 x 16 cm and 8 cm deep (a bed generated in a box
-/// of that size), set free in the middle of a 1 m steel floor. A dense block this squat
-/// (aspect ratio 0.5) keeps its core and leaves flanks at the angle of repose.
+/// of that size), set free in the middle of a 1 m steel floor, at the study's DEM step. A
+/// dense block this squat (aspect ratio 0.5) keeps its core and leaves flanks at the angle
+/// of repose.
 fn released_block() -> GranularSystem {
     let side = 0.16;
     let spec = BedSpec {
@@ -24,6 +26,7 @@ fn released_block() -> GranularSystem {
         width: side,
         depth: 0.08,
         particle_diameter: 0.01,
+        time_step_fraction: STUDY_TIME_STEP_FRACTION,
         ..BedSpec::default()
     };
     let bed = generate(&spec, &mut |_| {}).expect("block");

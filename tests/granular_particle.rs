@@ -3,6 +3,7 @@
 //! stopped by rolling resistance.
 
 use glissade::granular::{ContactLaw, Container, GranularSystem, Material, Particles, SurfacePair};
+use glissade::study::granular_run::STUDY_TIME_STEP_FRACTION;
 use nalgebra::Vector3;
 
 const RADIUS: f64 = 0.005;
@@ -100,14 +101,18 @@ fn drop_on_the_floor_lasts_as_hertz_says_and_rebounds_with_the_restitution() {
             wall.restitution
         );
     }
-    // The production step (a quarter of the Rayleigh step) keeps the rebound within 2 % too.
-    let dt = 0.25 * gravel().rayleigh_time_step(RADIUS);
-    let (_, v_in, v_out) = impact(wall, 0.3, dt);
-    assert!(
-        (v_out / v_in - wall.restitution).abs() < 0.02 * wall.restitution,
-        "{}",
-        v_out / v_in
-    );
+    // The study's step (0.4 of the Rayleigh step, 7-12 steps per contact) keeps the rebound
+    // within 2.5 % at the replays' impact speeds and within 5 % at 1 m/s (measured: -1.9 %,
+    // -0.9 %, +3.7 %; at a quarter step -1.5 %, -1.2 %, +1.0 %).
+    let dt = STUDY_TIME_STEP_FRACTION * gravel().rayleigh_time_step(RADIUS);
+    for (speed, tolerance) in [(0.1, 0.025), (0.3, 0.025), (1.0, 0.05)] {
+        let (_, v_in, v_out) = impact(wall, speed, dt);
+        let e = v_out / v_in;
+        assert!(
+            (e - wall.restitution).abs() < tolerance * wall.restitution,
+            "speed {speed}: restitution {e} at the study's step"
+        );
+    }
 }
 
 #[test]

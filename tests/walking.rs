@@ -8,7 +8,7 @@ use glissade::control::slide::SlideController;
 use glissade::control::switch::{ControllerSwitch, LocomotionMode};
 use glissade::control::walk::{WalkController, WalkPreset};
 use glissade::model::Mode;
-use glissade::model::{RobotModel, Scenario, ScenarioConfig};
+use glissade::model::{RobotModel, Scenario, ScenarioConfig, TerrainKind};
 use glissade::sim::World;
 use glissade::study::episode::EpisodeSpec;
 use glissade::study::rigid_run::{prepare, run_rigid};
@@ -21,6 +21,8 @@ fn ramp(slope_deg: f64) -> Scenario {
         slope_deg,
         ramp_length_m: 12.0,
         seed: 5,
+        // The study's walking step (README, "Physics fidelity").
+        time_step_s: Mode::Walk.default_time_step_s(TerrainKind::Rigid),
         ..ScenarioConfig::default()
     })
     .expect("valid")

@@ -282,6 +282,10 @@ pub struct ReplayArgs {
     /// Bed depth, m.
     #[arg(long, default_value_t = GranularOptions::default().bed_depth)]
     pub bed_depth: f64,
+    /// DEM time step as a fraction of the Rayleigh step of the smallest particle, in
+    /// (0, 0.4] (README, "Granular terrain").
+    #[arg(long, default_value_t = GranularOptions::default().time_step_fraction)]
+    pub time_step_fraction: f64,
     /// Folder of cached settled beds.
     #[arg(long, default_value = "cache/granular")]
     pub cache: PathBuf,
@@ -341,6 +345,10 @@ pub struct SweepArgs {
     /// `walk.substeps` and `slide.substeps`).
     #[arg(long)]
     pub substeps: Option<usize>,
+    /// Physics time step of every run, s, 0 < dt <= 0.01 (overrides the configuration's
+    /// `walk.`, `slide.` and `regolith.time_step_s`).
+    #[arg(long)]
+    pub time_step: Option<f64>,
     /// Build the mass matrix anew at every substep instead of once per physics step
     /// (overrides the configuration's `walk.` and `slide.mass_matrix_every_substep`).
     #[arg(long)]
@@ -426,10 +434,14 @@ pub struct RunArgs {
     /// Joint actuators.
     #[arg(long, value_enum, default_value_t = ActuatorArg::Identified)]
     pub actuators: ActuatorArg,
-    /// rapier solver substeps per 1 ms physics step, 1 to 16 (default: the mode's, walking 1
+    /// rapier solver substeps per physics step, 1 to 16 (default: the mode's, walking 1
     /// and sliding 2; README, "Physics fidelity").
     #[arg(long)]
     pub substeps: Option<usize>,
+    /// Physics time step, s, 0 < dt <= 0.01 (default: the mode's; README, "Physics
+    /// fidelity").
+    #[arg(long)]
+    pub time_step: Option<f64>,
     /// Build the mass matrix anew at every substep instead of once per physics step (README,
     /// "Physics fidelity").
     #[arg(long)]

@@ -203,6 +203,11 @@ fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         config.walk.substeps = substeps;
         config.slide.substeps = substeps;
     }
+    if let Some(time_step_s) = args.time_step {
+        config.walk.time_step_s = time_step_s;
+        config.slide.time_step_s = time_step_s;
+        config.regolith.time_step_s = time_step_s;
+    }
     if args.mass_matrix_every_substep {
         config.walk.mass_matrix_every_substep = true;
         config.slide.mass_matrix_every_substep = true;
@@ -318,6 +323,7 @@ fn replay(args: &ReplayArgs) -> anyhow::Result<GranularRun> {
         bed_depth: args.bed_depth,
         bed_wings: !args.no_bed_wings,
         bed_tile_length: (!args.no_bed_tiles).then_some(args.bed_tile_length),
+        time_step_fraction: args.time_step_fraction,
         cache_dir: args.cache.clone(),
     };
     let source = match (&args.from, args.slope) {
@@ -363,6 +369,9 @@ fn simulate(args: &RunArgs) -> anyhow::Result<Episode> {
         substeps: args
             .substeps
             .unwrap_or_else(|| Mode::from(args.mode).default_substeps()),
+        time_step_s: args
+            .time_step
+            .unwrap_or_else(|| Mode::from(args.mode).default_time_step_s(args.terrain.into())),
         mass_matrix_every_substep: args.mass_matrix_every_substep,
         composite_mass_matrix: !args.link_sum_mass_matrix,
         terrain: args.terrain.into(),

@@ -31,6 +31,18 @@ impl Mode {
         }
     }
 
+    /// Physics time step, s, that keeps the mode's CoT on `terrain` within 1 % of a 1 ms
+    /// step (README, "Physics fidelity", measured on the walking grid): walking on the rigid
+    /// ramp 2 ms (+0.5 % on the grid's mean, at most +0.9 %), the reference walker's
+    /// whole-body rate; everything else 1 ms (on regolith a 2 ms walk moved by up to 15 %:
+    /// the soil's sinkage is integrated at the step).
+    pub fn default_time_step_s(self, terrain: TerrainKind) -> f64 {
+        match (self, terrain) {
+            (Mode::Walk, TerrainKind::Rigid) => 2e-3,
+            _ => 1e-3,
+        }
+    }
+
     /// The mode's name in tables and logs.
     pub fn label(self) -> &'static str {
         match self {

@@ -51,6 +51,11 @@ pub struct GranularOptions {
     /// length settled at once), which is how it ran.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bed_tile_length: Option<f64>,
+    /// The DEM time step as a fraction of the Rayleigh step of the smallest particle (of
+    /// the bed's settling and of the replays on it). A configuration written without the
+    /// key reads 0.25, which is how it ran.
+    #[serde(default = "time_step_fraction_before_the_key")]
+    pub time_step_fraction: f64,
     /// Where settled beds are cached.
     pub cache_dir: PathBuf,
 }
@@ -66,6 +71,7 @@ impl Default for GranularOptions {
             bed_depth: bed.depth,
             bed_wings: true,
             bed_tile_length: Some(3.0),
+            time_step_fraction: STUDY_TIME_STEP_FRACTION,
             cache_dir: PathBuf::from("cache/granular"),
         }
     }
@@ -89,9 +95,21 @@ impl GranularOptions {
             tile_length: self
                 .bed_tile_length
                 .filter(|&t| t.is_nan() || self.bed_length > t),
+            time_step_fraction: self.time_step_fraction,
             ..BedSpec::default()
         }
     }
+}
+
+/// The study's DEM time step as a fraction of the Rayleigh step of the smallest particle
+/// (the bed generator's own default is 0.25): a steel-gravel impact rebounds within 2 % of
+/// its restitution at 0.1-0.3 m/s and within 4 % at 1 m/s, in 0.625 of the steps of a
+/// quarter Rayleigh step (README, "Granular terrain").
+pub const STUDY_TIME_STEP_FRACTION: f64 = 0.4;
+
+/// What a configuration without a `time_step_fraction` key ran with.
+fn time_step_fraction_before_the_key() -> f64 {
+    0.25
 }
 
 /// The rigid-ramp run a replay starts from: its measured window and how it was made.

@@ -2,7 +2,7 @@
 //! `configs/sweep.toml`), validated before any run starts.
 
 use glissade_model::{
-    ActuatorPreset, RunSetup, Scenario, ScenarioConfig, SoilPreset, TerrainKind, WalkPreset,
+    ActuatorPreset, Mode, RunSetup, Scenario, ScenarioConfig, SoilPreset, TerrainKind, WalkPreset,
 };
 use serde::{Deserialize, Serialize};
 
@@ -20,10 +20,13 @@ pub struct WalkGrid {
     pub slopes_deg: Vec<f64>,
     /// Commanded speeds, m/s.
     pub speeds_mps: Vec<f64>,
-    /// rapier solver substeps per 1 ms physics step (configurations written before the key
+    /// rapier solver substeps per physics step (configurations written before the key
     /// existed ran with 2).
     #[serde(default = "substeps_before_the_key")]
     pub substeps: usize,
+    /// Physics time step, s (configurations written before the key existed ran with 1 ms).
+    #[serde(default = "time_step_before_the_key")]
+    pub time_step_s: f64,
     /// Whether the mass matrix is built anew at every substep rather than once per step
     /// (configurations written before the key existed ran with `true`).
     #[serde(default = "mass_matrix_every_substep_before_the_key")]
@@ -40,10 +43,13 @@ pub struct SlideGrid {
     pub mu_s: Vec<f64>,
     /// Commanded speed of the sliding gait, m/s.
     pub speed_mps: f64,
-    /// rapier solver substeps per 1 ms physics step (configurations written before the key
+    /// rapier solver substeps per physics step (configurations written before the key
     /// existed ran with 2).
     #[serde(default = "substeps_before_the_key")]
     pub substeps: usize,
+    /// Physics time step, s (configurations written before the key existed ran with 1 ms).
+    #[serde(default = "time_step_before_the_key")]
+    pub time_step_s: f64,
     /// Whether the mass matrix is built anew at every substep rather than once per step
     /// (configurations written before the key existed ran with `true`).
     #[serde(default = "mass_matrix_every_substep_before_the_key")]
@@ -105,6 +111,11 @@ pub struct RegolithBlock {
     /// Repetitions per condition (seeds seed .. seed + repetitions - 1, the rigid runs'
     /// own seeds).
     pub repetitions: usize,
+    /// Physics time step of every run on regolith, walking and sliding, s (the grids' own
+    /// steps are the rigid ramp's; configurations written before the key existed ran with
+    /// 1 ms).
+    #[serde(default = "time_step_before_the_key")]
+    pub time_step_s: f64,
 }
 
 impl Default for RegolithBlock {
@@ -114,6 +125,7 @@ impl Default for RegolithBlock {
             enabled: false,
             soil: SoilPreset::Lunar,
             repetitions: 10,
+            time_step_s: time_step_before_the_key(),
         }
     }
 }
@@ -231,6 +243,16 @@ impl SweepConfig {
         setups
     }
 
+    /// The physics time step of a run of `mode` on `terrain`, s: the grid's on the rigid
+    /// ramp, the regolith block's on regolith.
+    pub fn time_step_s(&self, mode: Mode, terrain: TerrainKind) -> f64 {
+        match (terrain, mode) {
+            (TerrainKind::Regolith, _) => self.regolith.time_step_s,
+            (TerrainKind::Rigid, Mode::Walk) => self.walk.time_step_s,
+            (TerrainKind::Rigid, Mode::Slide | Mode::SlideGranular) => self.slide.time_step_s,
+        }
+    }
+
     /// Repetitions of every condition of `setup` (the regolith block has its own).
     pub fn repetitions_of(&self, setup: &RunSetup) -> usize {
         match setup.terrain {
@@ -243,6 +265,11 @@ impl SweepConfig {
 /// What a configuration without a `substeps` key ran with.
 fn substeps_before_the_key() -> usize {
     2
+}
+
+/// What a configuration without a `time_step_s` key ran with, s.
+fn time_step_before_the_key() -> f64 {
+    1e-3
 }
 
 /// What a configuration without a `mass_matrix_every_substep` key ran with.
@@ -322,19 +349,28 @@ impl SweepConfig {
         if !(self.distance_m.is_finite() && self.distance_m > 0.0 && self.distance_m <= 20.0) {
             return invalid("distance_m", self.distance_m.to_string(), "0 < d <= 20 m");
         }
-        // The scenario owns the physical ranges: gravity and each grid's substeps are
-        // checked there, once; a substeps error names the grid's key.
-        for (key, substeps) in [
-            ("walk.substeps", self.walk.substeps),
-            ("slide.substeps", self.slide.substeps),
+        // The scenario owns the physical ranges: gravity and each grid's substeps and time
+        // step are checked there, once; an error of either names the grid's key.
+        for (grid, substeps, time_step_s) in [
+            ("walk", self.walk.substeps, self.walk.time_step_s),
+            ("slide", self.slide.substeps, self.slide.time_step_s),
+            ("regolith", 1, self.regolith.time_step_s),
         ] {
             let scenario = ScenarioConfig {
                 gravity_mps2: self.gravity_mps2,
                 substeps,
+                time_step_s,
                 ..ScenarioConfig::default()
             };
             match Scenario::new(scenario) {
-                Err(e) if e.field == "substeps" => {
+                Err(e) if e.field == "substeps" || e.field == "time_step_s" => {
+                    let key = match (grid, e.field) {
+                        ("walk", "substeps") => "walk.substeps",
+                        ("walk", _) => "walk.time_step_s",
+                        ("slide", "substeps") => "slide.substeps",
+                        ("slide", _) => "slide.time_step_s",
+                        _ => "regolith.time_step_s",
+                    };
                     return Err(ConfigError::Invalid {
                         key,
                         value: e.value,
@@ -425,6 +461,8 @@ mod tests {
                     && !line.starts_with("bed_wings")
                     && !line.starts_with("bed_tile_length")
                     && !line.starts_with("composite_mass_matrix")
+                    && !line.starts_with("time_step_s")
+                    && !line.starts_with("time_step_fraction")
             })
             .map(|line| format!("{line}\n"))
             .collect();
@@ -432,6 +470,15 @@ mod tests {
         assert!(old.slide.mass_matrix_every_substep && old.walk.mass_matrix_every_substep);
         assert!(!old.granular.bed.bed_wings && !old.composite_mass_matrix);
         assert_eq!(old.granular.bed.bed_tile_length, None);
+        assert_eq!(
+            (
+                old.walk.time_step_s,
+                old.slide.time_step_s,
+                old.regolith.time_step_s
+            ),
+            (1e-3, 1e-3, 1e-3)
+        );
+        assert_eq!(old.granular.bed.time_step_fraction, 0.25);
         // A configuration written before the granular block existed still reads, without it.
         let old = c.to_toml().expect("toml");
         let old = &old[..old.find("[granular]").expect("granular table")];
@@ -476,6 +523,31 @@ mod tests {
         let steep = SweepConfig::default_text().replacen("30.0, 35.0]", "30.0, 65.0]", 1);
         let err = SweepConfig::from_toml(&steep).expect_err("out of range");
         assert!(err.to_string().contains("walk.slopes_deg"), "{err}");
+        for (grid, at) in [
+            ("walk", "[walk]"),
+            ("slide", "[slide]"),
+            ("regolith", "[regolith]"),
+        ] {
+            let text = SweepConfig::default_text();
+            let start = text.find(at).expect("grid table");
+            let long = format!(
+                "{}{}",
+                &text[..start],
+                text[start..].replacen("time_step_s = ", "time_step_s = 0.05 # ", 1)
+            );
+            let err = SweepConfig::from_toml(&long).expect_err("time step");
+            let message = err.to_string();
+            assert!(
+                message.contains(&format!("{grid}.time_step_s"))
+                    && message.contains("0.05")
+                    && message.contains("<= 0.01"),
+                "{message}"
+            );
+        }
+        let coarse_dem = SweepConfig::default_text()
+            .replace("time_step_fraction = ", "time_step_fraction = 0.5 # ");
+        let err = SweepConfig::from_toml(&coarse_dem).expect_err("DEM step");
+        assert!(err.to_string().contains("time_step_fraction"), "{err}");
         let no_substeps = SweepConfig::default_text().replacen("substeps = 2", "substeps = 0", 1);
         let err = SweepConfig::from_toml(&no_substeps).expect_err("substeps");
         assert!(

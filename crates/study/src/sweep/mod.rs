@@ -435,6 +435,7 @@ fn execute(
             config.slide.mass_matrix_every_substep,
         ),
     };
+    let time_step_s = config.time_step_s(run.mode, run.setup.terrain);
     let scenario = Scenario::new(ScenarioConfig {
         slope_deg: run.slope_deg,
         gravity_mps2: config.gravity_mps2,
@@ -442,6 +443,7 @@ fn execute(
         seed: run.seed,
         actuators: run.setup.actuators,
         substeps,
+        time_step_s,
         mass_matrix_every_substep,
         composite_mass_matrix: config.composite_mass_matrix,
         // Room for the settle phase, the window and the timeout's worth of slow progress.

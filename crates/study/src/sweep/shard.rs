@@ -79,20 +79,29 @@ pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
     // settle before a sliding one, s.
     const WALK_LEAD_IN_S: f64 = 3.5;
     const SLIDE_LEAD_IN_S: f64 = 1.0;
-    // Wall seconds per simulated second: walking with the reference walker at 1 substep
-    // (real-time factor 10), a rapier step per extra substep adds about 60 % of one.
+    // Wall seconds per simulated second at 1 ms steps: walking with the reference walker at
+    // 1 substep (real-time factor 10), a rapier step per extra substep adds about 60 % of
+    // one; the MPC's 100 solves a second are the rest, whatever the step (a 2 ms step
+    // costs 0.78 of a 1 ms one, measured on a 20 degree walk).
     const WALK_S_PER_S: f64 = 0.1;
     const SLIDE_S_PER_S_PER_SUBSTEP: f64 = 0.06;
-    // A granular replay on the 20 mm default bed with its wings, one per core: 832 s for the
-    // 27 s of a 5 degree replay, 210-310 s for the 9 s of a 20 degree one (the sweep of
-    // 2026-12-17), about 30 wall seconds per simulated second.
-    const REPLAY_S_PER_S: f64 = 30.0;
+    // A granular replay on the 20 mm default bed with its wings, one per core, at DEM steps
+    // of a quarter of the Rayleigh step: 368 s for the 26 s of a 5 degree replay, 103 s for
+    // the 10 s of a 20 degree one (the sweep of 2026-12-18), about 12 wall seconds per
+    // simulated second; the DEM's steps scale with the inverse of the step's fraction.
+    const REPLAY_S_PER_S: f64 = 12.0;
+    const REPLAY_FRACTION: f64 = 0.25;
     const REGOLITH_FACTOR: f64 = 1.15;
     // The rigid sliding run of `slide_time` simulated seconds (a replay re-simulates its own
     // first, and replays its window).
     let slide_time = || SLIDE_LEAD_IN_S + expected_slide_window(config, run);
-    let rigid_slide =
-        |slide_time: f64| slide_time * SLIDE_S_PER_S_PER_SUBSTEP * config.slide.substeps as f64;
+    let steps_per_ms = |mode: Mode| 1e-3 / config.time_step_s(mode, run.setup.terrain);
+    let rigid_slide = |slide_time: f64| {
+        slide_time
+            * SLIDE_S_PER_S_PER_SUBSTEP
+            * config.slide.substeps as f64
+            * steps_per_ms(Mode::Slide)
+    };
     // A run on regolith: the soil's forces on top of the rigid run's step (the regolith
     // block costs 1.15 times the rigid grid it repeats, BENCHMARKS.md).
     let ground = match run.setup.terrain {
@@ -102,7 +111,7 @@ pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
     match run.mode {
         Mode::Walk => {
             let window = config.distance_m / run.speed_mps.max(1e-3);
-            let substep_factor = 0.4 + 0.6 * config.walk.substeps as f64;
+            let substep_factor = 0.4 + 0.6 * config.walk.substeps as f64 * steps_per_ms(Mode::Walk);
             (WALK_LEAD_IN_S + window) * WALK_S_PER_S * substep_factor * ground
         }
         Mode::Slide => rigid_slide(slide_time()) * ground,
@@ -110,8 +119,9 @@ pub fn expected_cost(config: &SweepConfig, run: &PlannedRun) -> f64 {
             // Moving particles scale with the robot's footprint over the particle's area.
             let d = config.granular.bed.particle_diameter;
             let particle_factor = (0.02 / d).powi(2);
+            let step_factor = REPLAY_FRACTION / config.granular.bed.time_step_fraction;
             let slide_time = slide_time();
-            rigid_slide(slide_time) + slide_time * REPLAY_S_PER_S * particle_factor
+            rigid_slide(slide_time) + slide_time * REPLAY_S_PER_S * particle_factor * step_factor
         }
     }
 }
@@ -263,10 +273,23 @@ mod tests {
         // 3.1 s of window in the default sweep, and more friction holds it back.
         assert!(cost("slide-a00.0-mu0.60") > 5.0 * cost("slide-a35.0-mu0.60"));
         assert!(cost("slide-a10.0-mu0.80") > 1.5 * cost("slide-a10.0-mu0.40"));
-        // A 5 degree replay runs a 27 s window, a 20 degree one 9 s (the sweep measured 832 s
-        // against 210-310 s of wall time).
+        // A 5 degree replay runs a 26 s window, a 20 degree one 9 s (the sweep of 2026-12-18
+        // measured 368 s against 103 s of wall time).
         let ratio = cost("granular-a05.0") / cost("granular-a20.0");
         assert!((2.0..4.0).contains(&ratio), "{ratio}");
+        // Shorter physics steps cost more, walking and sliding, on regolith and on gravel.
+        let mut fine = config.clone();
+        fine.walk.time_step_s *= 0.5;
+        fine.slide.time_step_s *= 0.5;
+        fine.regolith.time_step_s *= 0.5;
+        fine.granular.bed.time_step_fraction *= 0.5;
+        for run in &runs {
+            assert!(
+                expected_cost(&fine, run) > expected_cost(&config, run),
+                "{}",
+                run.id
+            );
+        }
     }
 
     /// The fitted window against the default sweep's measured means (2026-12-17) at the
