@@ -1,7 +1,8 @@
 //! One convex-MPC solve of the default walker (`WalkParams::default()`, the reference preset:
 //! N = 12, dt = 0.02 s; trot, one diagonal in stance for the first half of the horizon, 20
 //! degree lunar ramp), alternating between two seeded states so that every solve starts cold
-//! from new data, as in a walking run.
+//! from new data, as in a walking run; beside it the same solve with every foot's force an
+//! unknown (`ConvexMpc::planning_every_foot`, the program before 2026-12-18) as the baseline.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -54,14 +55,28 @@ fn mpc_solve(c: &mut Criterion) {
     let mut b = reference;
     b[0] = -0.01;
     b[10] = 0.02;
-    let mut mpc = ConvexMpc::new(settings, &problem(a)).expect("setup");
-    let mut flip = false;
-    c.bench_function("mpc_solve_n12_trot_20deg", |bench| {
-        bench.iter(|| {
-            flip = !flip;
-            mpc.solve(&problem(if flip { a } else { b }))
-        })
-    });
+    // The stance feet's forces as the unknowns (the walker's program), and every foot's (the
+    // program as first written, the baseline), in one invocation.
+    let programs = [
+        (
+            "mpc_solve_n12_trot_20deg",
+            ConvexMpc::new(settings.clone(), &problem(a)),
+        ),
+        (
+            "mpc_solve_n12_trot_20deg_every_foot_planned",
+            ConvexMpc::planning_every_foot(settings, &problem(a)),
+        ),
+    ];
+    for (name, mpc) in programs {
+        let mut mpc = mpc.expect("setup");
+        let mut flip = false;
+        c.bench_function(name, |bench| {
+            bench.iter(|| {
+                flip = !flip;
+                mpc.solve(&problem(if flip { a } else { b }))
+            })
+        });
+    }
 }
 
 criterion_group!(benches, mpc_solve);

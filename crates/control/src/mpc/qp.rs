@@ -1,24 +1,27 @@
 //! The MPC as a second-order cone program for Clarabel.
 //!
 //! Unknowns `z = [x_1 .. x_N, u_0 .. u_{N-1}]` (sparse form: states are kept as variables,
-//! which keeps the matrices block-sparse and the solve time linear in N). Constraints:
+//! which keeps the matrices block-sparse and the solve time linear in N), where `u_k` holds
+//! the forces of the feet in stance at step k. Constraints:
 //!
 //! - dynamics `x_{k+1} - A x_k - B_k u_k = c` (zero cone; `A x_0` moves to the right side);
-//! - per foot and step `f_n <= f_max` (nonnegative cone);
-//! - per foot and step the exact friction cone about the ramp normal,
+//! - per stance foot and step `f_n <= f_max` (nonnegative cone);
+//! - per stance foot and step the exact friction cone about the ramp normal,
 //!   `|(f_x, f_y)| <= mu f_n` (second-order cone), which implies `f_n >= 0`.
 //!
-//! A swing foot's force enters no dynamics (its columns of `B_k` are zero) and its cost pulls
-//! it to zero; the first step's swing forces are reported as exactly zero. (Pinning a swing
-//! force to the cone's apex, `f_n <= 0`, as this module did before, leaves a feasible set
-//! with no interior and cost the interior-point method iterations.)
+//! A swing foot's force is no unknown: it acts on nothing, so it would only sit at zero
+//! (`qp_layout`). Its force is reported as exactly zero.
 //!
 //! Cost: `sum_k (x_k - x_ref)^T Q (x_k - x_ref) + (u_k - u_ref)^T R (u_k - u_ref)`, with the
 //! force reference the weight shared by the stance feet (regularising about zero would let
 //! the plan sag).
 //!
-//! The sparsity pattern is built once, with structural zeros kept; each solve only rewrites
-//! the numbers (`update_A`, `update_q`, `update_b`) of the Clarabel solver kept alive.
+//! Each stance pattern over the horizon has its own sparsity pattern, so a Clarabel solver
+//! is built once per pattern and kept alive; a trot's horizon sweeps through a few dozen
+//! patterns, each met again every gait cycle, and each solve only rewrites the numbers
+//! (`update_A`, `update_q`, `update_b`) of its pattern's solver.
+
+use std::collections::HashMap;
 
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus,
@@ -26,9 +29,9 @@ use clarabel::solver::{
 use nalgebra::{Matrix3, Vector3};
 
 use super::qp_layout::{
-    cones, cost_matrix, csc_from_triplets, fill_constraints, fill_linear_cost, rows,
+    Layout, Unknowns, cost_matrix, csc_from_triplets, fill_constraints, fill_linear_cost,
 };
-use super::srbd::{INPUT_DIM, STATE_DIM, State};
+use super::srbd::{STATE_DIM, State};
 
 /// Horizon, step and weights of the MPC.
 #[derive(Clone, Debug, PartialEq)]
@@ -92,14 +95,43 @@ pub struct MpcSolution {
     pub solve_time: f64,
 }
 
-/// A Clarabel solver kept alive across ticks with a fixed sparsity pattern.
-pub struct ConvexMpc {
-    settings: MpcSettings,
+/// The longest horizon a stance pattern's key holds (four feet a step in 192 bits); the
+/// walker's parameters allow 40.
+const MAX_HORIZON: usize = 48;
+
+/// A stance pattern over the horizon, four bits a step.
+type PatternKey = [u64; 3];
+
+fn pattern_key(stance: &[[bool; 4]]) -> PatternKey {
+    let mut key = [0u64; 3];
+    for (k, feet) in stance.iter().enumerate() {
+        for (foot, &on) in feet.iter().enumerate() {
+            let bit = 4 * k + foot;
+            key[bit / 64] |= u64::from(on) << (bit % 64);
+        }
+    }
+    key
+}
+
+/// Stance patterns kept at most; more (a gait that never repeats) start the cache afresh.
+const MAX_PATTERNS: usize = 512;
+
+/// One stance pattern's program: its layout and its solver, kept alive.
+struct PatternProgram {
+    layout: Layout,
     solver: DefaultSolver<f64>,
     /// Position of each emitted constraint triplet in the CSC value array.
     permutation: Vec<usize>,
-    triplets: Vec<(usize, usize, f64)>,
     values: Vec<f64>,
+}
+
+/// Clarabel solvers kept alive across ticks, one per stance pattern met.
+pub struct ConvexMpc {
+    settings: MpcSettings,
+    clarabel_settings: DefaultSettings<f64>,
+    unknowns: Unknowns,
+    programs: HashMap<PatternKey, PatternProgram>,
+    triplets: Vec<(usize, usize, f64)>,
     b: Vec<f64>,
     q: Vec<f64>,
 }
@@ -112,25 +144,30 @@ pub struct MpcSetupError(String);
 impl ConvexMpc {
     /// Builds the solver around `nominal` (any problem of the right horizon).
     pub fn new(settings: MpcSettings, nominal: &MpcProblem) -> Result<Self, MpcSetupError> {
+        Self::with_unknowns(settings, nominal, Unknowns::StanceFeet)
+    }
+
+    /// The program as it was first written, every foot's force an unknown at every step (a
+    /// swing foot's acting on nothing): the same plans, kept as the baseline of the MPC
+    /// benchmark and of the test that shows both agree.
+    pub fn planning_every_foot(
+        settings: MpcSettings,
+        nominal: &MpcProblem,
+    ) -> Result<Self, MpcSetupError> {
+        Self::with_unknowns(settings, nominal, Unknowns::AllFeet)
+    }
+
+    fn with_unknowns(
+        settings: MpcSettings,
+        nominal: &MpcProblem,
+        unknowns: Unknowns,
+    ) -> Result<Self, MpcSetupError> {
         let n_steps = settings.horizon;
-        if nominal.x_ref.len() != n_steps
-            || nominal.stance.len() != n_steps
-            || nominal.lever.len() != n_steps
-        {
+        if n_steps > MAX_HORIZON {
             return Err(MpcSetupError(format!(
-                "problem slices must have the horizon length {n_steps}"
+                "horizon {n_steps} is longer than the {MAX_HORIZON} steps a stance pattern holds"
             )));
         }
-        let n = (STATE_DIM + INPUT_DIM) * n_steps;
-        let m = rows(n_steps);
-        let mut triplets = Vec::new();
-        let mut b = vec![0.0; m];
-        fill_constraints(&settings, nominal, &mut triplets, &mut b);
-        let (a, permutation) = csc_from_triplets(m, n, &triplets);
-        let p = cost_matrix(&settings);
-        let mut q = vec![0.0; n];
-        fill_linear_cost(&settings, nominal, &mut q);
-        let cones = cones(n_steps);
         let clarabel_settings: DefaultSettings<f64> = DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(50)
@@ -146,18 +183,17 @@ impl ConvexMpc {
             .direct_solve_method("qdldl".to_string())
             .build()
             .map_err(|e| MpcSetupError(e.to_string()))?;
-        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, clarabel_settings)
-            .map_err(|e| MpcSetupError(e.to_string()))?;
-        let values = a.nzval.clone();
-        Ok(Self {
+        let mut mpc = Self {
             settings,
-            solver,
-            permutation,
-            triplets,
-            values,
-            b,
-            q,
-        })
+            clarabel_settings,
+            unknowns,
+            programs: HashMap::new(),
+            triplets: Vec::new(),
+            b: Vec::new(),
+            q: Vec::new(),
+        };
+        mpc.program(nominal)?;
+        Ok(mpc)
     }
 
     /// The settings in use.
@@ -165,50 +201,109 @@ impl ConvexMpc {
         &self.settings
     }
 
+    /// The program of `problem`'s stance pattern with `problem`'s numbers written in, built
+    /// the first time the pattern is met.
+    fn program(&mut self, problem: &MpcProblem) -> Result<&mut PatternProgram, MpcSetupError> {
+        let n_steps = self.settings.horizon;
+        if problem.x_ref.len() != n_steps
+            || problem.stance.len() != n_steps
+            || problem.lever.len() != n_steps
+        {
+            return Err(MpcSetupError(format!(
+                "problem slices must have the horizon length {n_steps}"
+            )));
+        }
+        let key = pattern_key(problem.stance);
+        if !self.programs.contains_key(&key) {
+            if self.programs.len() >= MAX_PATTERNS {
+                self.programs.clear();
+            }
+            let program = self.new_program(problem)?;
+            self.programs.insert(key, program);
+        }
+        let (settings, triplets, b, q) =
+            (&self.settings, &mut self.triplets, &mut self.b, &mut self.q);
+        let program = self
+            .programs
+            .get_mut(&key)
+            .ok_or_else(|| MpcSetupError("the stance pattern's program was not kept".into()))?;
+        triplets.clear();
+        fill_constraints(settings, &program.layout, problem, triplets, b);
+        for (t, &(_, _, v)) in triplets.iter().enumerate() {
+            program.values[program.permutation[t]] = v;
+        }
+        fill_linear_cost(settings, &program.layout, problem, q);
+        program
+            .solver
+            .update_A(&program.values)
+            .and_then(|_| program.solver.update_b(&*b))
+            .and_then(|_| program.solver.update_q(&*q))
+            .map_err(|e| MpcSetupError(format!("{e:?}")))?;
+        Ok(program)
+    }
+
+    /// Sets up the program of `problem`'s stance pattern.
+    fn new_program(&mut self, problem: &MpcProblem) -> Result<PatternProgram, MpcSetupError> {
+        let layout = Layout::new(problem.stance, self.unknowns);
+        self.triplets.clear();
+        fill_constraints(
+            &self.settings,
+            &layout,
+            problem,
+            &mut self.triplets,
+            &mut self.b,
+        );
+        let (a, permutation) = csc_from_triplets(layout.rows(), layout.columns(), &self.triplets);
+        let p = cost_matrix(&self.settings, &layout);
+        fill_linear_cost(&self.settings, &layout, problem, &mut self.q);
+        // Clarabel fixes its scaling of the cost at setup, from P and q. Set up from the
+        // weights and the force references alone, as a problem without state references
+        // (the walker's first program always was), not from the references of the instant
+        // a pattern is first met: set up from those, a 20 degree walk at 0.2 m/s took 5.8
+        // interior-point iterations a solve on average instead of 3.9.
+        self.q[..STATE_DIM * self.settings.horizon].fill(0.0);
+        let solver = DefaultSolver::new(
+            &p,
+            &self.q,
+            &a,
+            &self.b,
+            &layout.cones(),
+            self.clarabel_settings.clone(),
+        )
+        .map_err(|e| MpcSetupError(e.to_string()))?;
+        Ok(PatternProgram {
+            layout,
+            solver,
+            permutation,
+            values: a.nzval,
+        })
+    }
+
     /// Solves `problem` and returns the first step's forces.
     pub fn solve(&mut self, problem: &MpcProblem) -> MpcSolution {
-        self.triplets.clear();
-        fill_constraints(&self.settings, problem, &mut self.triplets, &mut self.b);
-        for (t, &(_, _, v)) in self.triplets.iter().enumerate() {
-            self.values[self.permutation[t]] = v;
-        }
-        fill_linear_cost(&self.settings, problem, &mut self.q);
-        let updated = self
-            .solver
-            .update_A(&self.values)
-            .and_then(|_| self.solver.update_b(&self.b))
-            .and_then(|_| self.solver.update_q(&self.q));
         let failed = MpcSolution {
             forces: [Vector3::zeros(); 4],
             status: MpcStatus::Failed,
             iterations: 0,
             solve_time: 0.0,
         };
-        if updated.is_err() {
+        let Ok(program) = self.program(problem) else {
             return failed;
-        }
+        };
         // Timed here: Clarabel's own `solve_time` adds its one-off setup time to every solve.
         let started = std::time::Instant::now();
-        self.solver.solve();
+        program.solver.solve();
         let solve_time = started.elapsed().as_secs_f64();
-        let solution = &self.solver.solution;
+        let solution = &program.solver.solution;
         let status = match solution.status {
             SolverStatus::Solved => MpcStatus::Solved,
             SolverStatus::AlmostSolved => MpcStatus::Inaccurate,
             _ => MpcStatus::Failed,
         };
-        let offset = STATE_DIM * self.settings.horizon;
         let x = &solution.x;
-        let forces = std::array::from_fn(|i| {
-            if problem.stance[0][i] {
-                Vector3::new(
-                    x[offset + 3 * i],
-                    x[offset + 3 * i + 1],
-                    x[offset + 3 * i + 2],
-                )
-            } else {
-                Vector3::zeros()
-            }
+        let forces = std::array::from_fn(|foot| match program.layout.force_col(0, foot) {
+            Some(col) if problem.stance[0][foot] => Vector3::new(x[col], x[col + 1], x[col + 2]),
+            _ => Vector3::zeros(),
         });
         let finite = forces.iter().all(|f| f.iter().all(|v| v.is_finite()));
         MpcSolution {
@@ -295,6 +390,51 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A trot's horizon: the diagonal pairs swap halfway.
+    fn trot_data() -> Data {
+        let mut d = data([true; 4]);
+        for (k, feet) in d.stance.iter_mut().enumerate() {
+            *feet = if k < 5 {
+                [true, false, false, true]
+            } else {
+                [false, true, true, false]
+            };
+        }
+        d
+    }
+
+    #[test]
+    fn leaving_the_swing_feet_out_keeps_the_plan() {
+        let d = trot_data();
+        for slope in [0.0f64, 20f64.to_radians()] {
+            let p = problem(&d, slope);
+            let mut stance_only = ConvexMpc::new(settings(), &p).expect("setup");
+            let mut all_feet = ConvexMpc::planning_every_foot(settings(), &p).expect("setup");
+            let (a, b) = (stance_only.solve(&p), all_feet.solve(&p));
+            assert_eq!((a.status, b.status), (MpcStatus::Solved, MpcStatus::Solved));
+            // Both programs have the same optimum; the solver stops within its gap tolerance
+            // (1e-4), so the forces agree to a small fraction of the weight (42 N).
+            for (fa, fb) in a.forces.iter().zip(&b.forces) {
+                assert!((fa - fb).norm() < 0.05, "{slope}: {fa} vs {fb}");
+            }
+            assert!(a.forces[1] == Vector3::zeros() && a.forces[2] == Vector3::zeros());
+        }
+    }
+
+    #[test]
+    fn each_stance_pattern_keeps_its_own_solver() {
+        let trot = trot_data();
+        let all = data([true; 4]);
+        let mut mpc = ConvexMpc::new(settings(), &problem(&trot, 0.1)).expect("setup");
+        let first = mpc.solve(&problem(&trot, 0.1));
+        let standing = mpc.solve(&problem(&all, 0.2));
+        let again = mpc.solve(&problem(&trot, 0.1));
+        assert_eq!(mpc.programs.len(), 2);
+        // The pattern's solver got the trot's numbers back: the same plan to the bit.
+        assert_eq!(first.forces, again.forces);
+        assert_ne!(first.forces, standing.forces);
     }
 
     #[test]

@@ -1,46 +1,114 @@
-//! The layout of the MPC's cone program: rows and cones, the columns of states and forces,
-//! and every matrix coefficient in the fixed order that makes the sparsity pattern constant
-//! from one solve to the next.
+//! The layout of the MPC's cone program for one stance pattern: which forces are unknowns,
+//! where every unknown and every row lies, and every matrix coefficient in the fixed order
+//! that keeps the sparsity pattern constant from one solve of that pattern to the next.
+//!
+//! Only a stance foot's force is an unknown. A swing foot's force acts on nothing, so the
+//! optimum of a program that kept it would hold it at zero: leaving it out gives the same
+//! plan with a third fewer unknowns and cones in a trot (`AllFeet` keeps it, as the program
+//! was first written, for the test that shows both plans agree).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::SupportedConeT;
 use nalgebra::Vector3;
 
 use super::qp::{MpcProblem, MpcSettings};
-use super::srbd::{INPUT_DIM, STATE_DIM, discretise};
+use super::srbd::{STATE_DIM, discretise};
 
-pub(super) fn rows(n_steps: usize) -> usize {
-    STATE_DIM * n_steps + 4 * n_steps + 12 * n_steps
+/// Which feet's forces are unknowns of the program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Unknowns {
+    /// The stance feet's only.
+    StanceFeet,
+    /// Every foot's at every step; a swing foot's columns of `B` are zero and its cost pulls
+    /// it to zero.
+    AllFeet,
 }
 
-pub(super) fn cones(n_steps: usize) -> Vec<SupportedConeT<f64>> {
-    let mut cones = vec![
-        SupportedConeT::ZeroConeT(STATE_DIM * n_steps),
-        SupportedConeT::NonnegativeConeT(4 * n_steps),
-    ];
-    cones.extend((0..4 * n_steps).map(|_| SupportedConeT::SecondOrderConeT(3)));
-    cones
+/// Where the unknowns and rows of one stance pattern's program lie.
+#[derive(Clone, Debug)]
+pub(super) struct Layout {
+    horizon: usize,
+    /// Column of each planned foot's force per step (`None`: not an unknown).
+    force_cols: Vec<[Option<usize>; 4]>,
+    /// Planned forces over the horizon.
+    forces: usize,
 }
 
-pub(super) fn state_col(k: usize) -> usize {
+impl Layout {
+    /// The layout of `stance` (one entry per horizon step).
+    pub(super) fn new(stance: &[[bool; 4]], unknowns: Unknowns) -> Self {
+        let horizon = stance.len();
+        let mut next = STATE_DIM * horizon;
+        let force_cols = stance
+            .iter()
+            .map(|feet| {
+                feet.map(|on| {
+                    (on || unknowns == Unknowns::AllFeet).then(|| {
+                        next += 3;
+                        next - 3
+                    })
+                })
+            })
+            .collect();
+        Self {
+            horizon,
+            force_cols,
+            forces: (next - STATE_DIM * horizon) / 3,
+        }
+    }
+
+    /// Unknowns: the states x_1 .. x_N, then the planned forces in step and foot order.
+    pub(super) fn columns(&self) -> usize {
+        STATE_DIM * self.horizon + 3 * self.forces
+    }
+
+    /// Rows: the dynamics, a normal-force bound and a friction cone per planned force.
+    pub(super) fn rows(&self) -> usize {
+        STATE_DIM * self.horizon + 4 * self.forces
+    }
+
+    /// The cones of the rows, in row order.
+    pub(super) fn cones(&self) -> Vec<SupportedConeT<f64>> {
+        let mut cones = vec![SupportedConeT::ZeroConeT(STATE_DIM * self.horizon)];
+        if self.forces > 0 {
+            cones.push(SupportedConeT::NonnegativeConeT(self.forces));
+        }
+        cones.extend((0..self.forces).map(|_| SupportedConeT::SecondOrderConeT(3)));
+        cones
+    }
+
+    /// The first column of the force of `foot` at step `k`, if it is an unknown.
+    pub(super) fn force_col(&self, k: usize, foot: usize) -> Option<usize> {
+        self.force_cols[k][foot]
+    }
+
+    /// The planned forces in column order, as (step, foot, first column).
+    fn planned(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        self.force_cols.iter().enumerate().flat_map(|(k, feet)| {
+            feet.iter()
+                .enumerate()
+                .filter_map(move |(foot, col)| col.map(|col| (k, foot, col)))
+        })
+    }
+}
+
+fn state_col(k: usize) -> usize {
     STATE_DIM * (k - 1)
 }
 
-pub(super) fn force_col(settings: &MpcSettings, k: usize, foot: usize) -> usize {
-    STATE_DIM * settings.horizon + INPUT_DIM * k + 3 * foot
-}
-
-/// Emits every constraint coefficient in a fixed order (values may be zero) and the
-/// right-hand side. One function on purpose: the order of the emitted coefficients is the
-/// sparsity pattern, and it reads as one sequence (dynamics, force bounds, cones).
+/// Emits every constraint coefficient of `layout` in a fixed order (values may be zero) and
+/// the right-hand side. One function on purpose: the order of the emitted coefficients is
+/// the sparsity pattern, and it reads as one sequence (dynamics, force bounds, cones).
 pub(super) fn fill_constraints(
     settings: &MpcSettings,
+    layout: &Layout,
     p: &MpcProblem,
     triplets: &mut Vec<(usize, usize, f64)>,
-    b: &mut [f64],
+    b: &mut Vec<f64>,
 ) {
-    let n_steps = settings.horizon;
-    for k in 0..n_steps {
+    b.clear();
+    b.resize(layout.rows(), 0.0);
+    for k in 0..layout.horizon {
         let model = discretise(
             &p.lever[k],
             &p.inertia_inv,
@@ -66,22 +134,25 @@ pub(super) fn fill_constraints(
             }
         }
         for foot in 0..4 {
-            // A swing foot's force acts on nothing: its columns of B are zero (kept in the
-            // pattern), so the force is a free variable whose only cost pulls it to zero.
-            // Pinning it to the cone's apex instead would leave its feasible set without an
-            // interior, which costs the interior-point solver iterations.
+            let Some(col) = layout.force_col(k, foot) else {
+                continue;
+            };
+            // A planned swing foot (`Unknowns::AllFeet`) acts on nothing: its columns of B
+            // are zero, kept in the pattern. (Pinning it to the cone's apex instead would
+            // leave its feasible set without an interior, which costs the interior-point
+            // solver iterations.)
             let acts = if p.stance[k][foot] { 1.0 } else { 0.0 };
             for i in 0..3 {
                 for j in 0..3 {
                     triplets.push((
                         row0 + 6 + i,
-                        force_col(settings, k, foot) + j,
+                        col + j,
                         -acts * model.b[(6 + i, 3 * foot + j)],
                     ));
                 }
                 triplets.push((
                     row0 + 9 + i,
-                    force_col(settings, k, foot) + i,
+                    col + i,
                     -acts * model.b[(9 + i, 3 * foot + i)],
                 ));
             }
@@ -93,30 +164,28 @@ pub(super) fn fill_constraints(
         };
         b[row0..row0 + STATE_DIM].copy_from_slice(rhs.as_slice());
     }
-    let bounds0 = STATE_DIM * n_steps;
-    let cones0 = bounds0 + 4 * n_steps;
-    for k in 0..n_steps {
-        for foot in 0..4 {
-            let col = force_col(settings, k, foot);
-            // f_n <= f_max; f_n >= 0 needs no row of its own, the cone below implies it.
-            let bound_row = bounds0 + 4 * k + foot;
-            triplets.push((bound_row, col + 2, 1.0));
-            b[bound_row] = p.f_max;
-            let cone_row = cones0 + 12 * k + 3 * foot;
-            triplets.push((cone_row, col + 2, -p.mu));
-            triplets.push((cone_row + 1, col, -1.0));
-            triplets.push((cone_row + 2, col + 1, -1.0));
-            b[cone_row..cone_row + 3].fill(0.0);
-        }
+    let bounds0 = STATE_DIM * layout.horizon;
+    let cones0 = bounds0 + layout.forces;
+    for (index, (_, _, col)) in layout.planned().enumerate() {
+        // f_n <= f_max; f_n >= 0 needs no row of its own, the cone below implies it.
+        let bound_row = bounds0 + index;
+        triplets.push((bound_row, col + 2, 1.0));
+        b[bound_row] = p.f_max;
+        let cone_row = cones0 + 3 * index;
+        triplets.push((cone_row, col + 2, -p.mu));
+        triplets.push((cone_row + 1, col, -1.0));
+        triplets.push((cone_row + 2, col + 1, -1.0));
     }
 }
 
-pub(super) fn cost_matrix(settings: &MpcSettings) -> CscMatrix<f64> {
-    let n_steps = settings.horizon;
-    let n = (STATE_DIM + INPUT_DIM) * n_steps;
+/// The quadratic cost: the state weights on every state, the force weight on every planned
+/// force.
+pub(super) fn cost_matrix(settings: &MpcSettings, layout: &Layout) -> CscMatrix<f64> {
+    let n = layout.columns();
+    let states = STATE_DIM * layout.horizon;
     let diagonal: Vec<f64> = (0..n)
         .map(|i| {
-            if i < STATE_DIM * n_steps {
+            if i < states {
                 settings.state_weights[i % STATE_DIM]
             } else {
                 settings.force_weight
@@ -126,24 +195,29 @@ pub(super) fn cost_matrix(settings: &MpcSettings) -> CscMatrix<f64> {
     CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), diagonal)
 }
 
-pub(super) fn fill_linear_cost(settings: &MpcSettings, p: &MpcProblem, q: &mut [f64]) {
-    let n_steps = settings.horizon;
-    for k in 1..=n_steps {
+/// The linear cost: the reference states, and each stance force's reference, the weight
+/// shared by the step's stance feet (a planned swing force's is zero).
+pub(super) fn fill_linear_cost(
+    settings: &MpcSettings,
+    layout: &Layout,
+    p: &MpcProblem,
+    q: &mut Vec<f64>,
+) {
+    q.clear();
+    q.resize(layout.columns(), 0.0);
+    for k in 1..=layout.horizon {
         for i in 0..STATE_DIM {
             q[state_col(k) + i] = -settings.state_weights[i] * p.x_ref[k - 1][i];
         }
     }
-    for k in 0..n_steps {
-        let stance = p.stance[k].iter().filter(|&&s| s).count().max(1) as f64;
-        for foot in 0..4 {
-            let reference = if p.stance[k][foot] {
-                -p.gravity * p.mass / stance
-            } else {
-                Vector3::zeros()
-            };
-            for j in 0..3 {
-                q[force_col(settings, k, foot) + j] = -settings.force_weight * reference[j];
-            }
+    for (k, foot, col) in layout.planned() {
+        if !p.stance[k][foot] {
+            continue;
+        }
+        let stance = p.stance[k].iter().filter(|&&s| s).count() as f64;
+        let reference: Vector3<f64> = -p.gravity * p.mass / stance;
+        for j in 0..3 {
+            q[col + j] = -settings.force_weight * reference[j];
         }
     }
 }
@@ -174,6 +248,5 @@ pub(super) fn csc_from_triplets(
         let (a, b) = (triplets[w[0]], triplets[w[1]]);
         (a.1, a.0) != (b.1, b.0)
     }));
-    let _ = m;
     (CscMatrix::new(m, n, colptr, rowval, nzval), permutation)
 }
