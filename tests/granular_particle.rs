@@ -101,11 +101,11 @@ fn drop_on_the_floor_lasts_as_hertz_says_and_rebounds_with_the_restitution() {
             wall.restitution
         );
     }
-    // The study's step (0.4 of the Rayleigh step, 7-12 steps per contact) keeps the rebound
-    // within 2.5 % at the replays' impact speeds and within 5 % at 1 m/s (measured: -1.9 %,
-    // -0.9 %, +3.7 %; at a quarter step -1.5 %, -1.2 %, +1.0 %).
+    // The study's step (a quarter of the Rayleigh step, 11-18 steps per contact) keeps the
+    // rebound within 2 % at the replays' impact speeds and at 1 m/s (measured: -1.5 %,
+    // -1.2 %, +1.0 %; at 0.4 of the Rayleigh step -1.9 %, -0.9 %, +3.7 %).
     let dt = STUDY_TIME_STEP_FRACTION * gravel().rayleigh_time_step(RADIUS);
-    for (speed, tolerance) in [(0.1, 0.025), (0.3, 0.025), (1.0, 0.05)] {
+    for (speed, tolerance) in [(0.1, 0.02), (0.3, 0.02), (1.0, 0.02)] {
         let (_, v_in, v_out) = impact(wall, speed, dt);
         let e = v_out / v_in;
         assert!(

@@ -101,11 +101,13 @@ impl GranularOptions {
     }
 }
 
-/// The study's DEM time step as a fraction of the Rayleigh step of the smallest particle
-/// (the bed generator's own default is 0.25): a steel-gravel impact rebounds within 2 % of
-/// its restitution at 0.1-0.3 m/s and within 4 % at 1 m/s, in 0.625 of the steps of a
-/// quarter Rayleigh step (README, "Granular terrain").
-pub const STUDY_TIME_STEP_FRACTION: f64 = 0.4;
+/// The study's DEM time step as a fraction of the Rayleigh step of the smallest particle: a
+/// quarter, at which a steel-gravel impact rebounds within 2 % of its restitution at 0.1-1
+/// m/s. At 0.4 the impacts still did (within 4 %), in 0.63 of the steps, but the 20 degree
+/// replays scattered seven times as widely, eight of ten below the quarter step's interval
+/// and one stopped short (README, "Granular terrain", "Time step"), so the study
+/// keeps 0.25.
+pub const STUDY_TIME_STEP_FRACTION: f64 = 0.25;
 
 /// What a configuration without a `time_step_fraction` key ran with.
 fn time_step_fraction_before_the_key() -> f64 {
