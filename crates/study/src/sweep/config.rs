@@ -490,6 +490,22 @@ mod tests {
         );
     }
 
+    /// The embedded configuration's physics steps are the modes' own defaults (what `run`
+    /// uses), so a single run and the sweep's run of the same condition agree.
+    #[test]
+    fn the_grids_time_steps_are_the_modes_defaults() {
+        let c = SweepConfig::default_protocol();
+        for mode in [Mode::Walk, Mode::Slide] {
+            for terrain in [TerrainKind::Rigid, TerrainKind::Regolith] {
+                assert_eq!(
+                    c.time_step_s(mode, terrain),
+                    mode.default_time_step_s(terrain),
+                    "{mode:?} on {terrain:?}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn bad_configurations_name_the_key() {
         let unknown = format!("{}\nrepetitons = 3\n", SweepConfig::default_text());
