@@ -9,7 +9,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use glissade::control::walk::{WalkParams, WalkPreset};
 use glissade::model::Mode;
-use glissade::model::{RobotModel, Scenario, ScenarioConfig};
+use glissade::model::{RobotModel, Scenario, ScenarioConfig, TerrainKind};
 use glissade::study::episode::EpisodeSpec;
 use glissade::study::rigid_run::{BagLog, run_rigid, run_walk};
 use glissade::study::run_config::ControllerParams;
@@ -18,8 +18,9 @@ fn walk_run(c: &mut Criterion) {
     let model = RobotModel::aliengo().expect("model");
     let scenario = Scenario::new(ScenarioConfig {
         slope_deg: 20.0,
-        // The sweep's walking runs: the walking mode's default substeps.
+        // The sweep's walking runs: the walking mode's default substeps and time step.
         substeps: Mode::Walk.default_substeps(),
+        time_step_s: Mode::Walk.default_time_step_s(TerrainKind::Rigid),
         ..ScenarioConfig::default()
     })
     .expect("scenario");
