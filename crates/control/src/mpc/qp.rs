@@ -22,6 +22,7 @@
 //! (`update_A`, `update_q`, `update_b`) of its pattern's solver.
 
 use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus,
@@ -214,19 +215,30 @@ impl ConvexMpc {
             )));
         }
         let key = pattern_key(problem.stance);
-        if !self.programs.contains_key(&key) {
-            if self.programs.len() >= MAX_PATTERNS {
-                self.programs.clear();
-            }
-            let program = self.new_program(problem)?;
-            self.programs.insert(key, program);
+        if self.programs.len() >= MAX_PATTERNS && !self.programs.contains_key(&key) {
+            self.programs.clear();
         }
-        let (settings, triplets, b, q) =
-            (&self.settings, &mut self.triplets, &mut self.b, &mut self.q);
-        let program = self
-            .programs
-            .get_mut(&key)
-            .ok_or_else(|| MpcSetupError("the stance pattern's program was not kept".into()))?;
+        let Self {
+            settings,
+            clarabel_settings,
+            unknowns,
+            programs,
+            triplets,
+            b,
+            q,
+        } = self;
+        let program = match programs.entry(key) {
+            Entry::Occupied(kept) => kept.into_mut(),
+            Entry::Vacant(slot) => slot.insert(new_program(
+                settings,
+                clarabel_settings,
+                *unknowns,
+                problem,
+                triplets,
+                b,
+                q,
+            )?),
+        };
         triplets.clear();
         fill_constraints(settings, &program.layout, problem, triplets, b);
         for (t, &(_, _, v)) in triplets.iter().enumerate() {
@@ -240,43 +252,6 @@ impl ConvexMpc {
             .and_then(|_| program.solver.update_q(&*q))
             .map_err(|e| MpcSetupError(format!("{e:?}")))?;
         Ok(program)
-    }
-
-    /// Sets up the program of `problem`'s stance pattern.
-    fn new_program(&mut self, problem: &MpcProblem) -> Result<PatternProgram, MpcSetupError> {
-        let layout = Layout::new(problem.stance, self.unknowns);
-        self.triplets.clear();
-        fill_constraints(
-            &self.settings,
-            &layout,
-            problem,
-            &mut self.triplets,
-            &mut self.b,
-        );
-        let (a, permutation) = csc_from_triplets(layout.rows(), layout.columns(), &self.triplets);
-        let p = cost_matrix(&self.settings, &layout);
-        fill_linear_cost(&self.settings, &layout, problem, &mut self.q);
-        // Clarabel fixes its scaling of the cost at setup, from P and q. Set up from the
-        // weights and the force references alone, as a problem without state references
-        // (the walker's first program always was), not from the references of the instant
-        // a pattern is first met: set up from those, a 20 degree walk at 0.2 m/s took 5.8
-        // interior-point iterations a solve on average instead of 3.9.
-        self.q[..STATE_DIM * self.settings.horizon].fill(0.0);
-        let solver = DefaultSolver::new(
-            &p,
-            &self.q,
-            &a,
-            &self.b,
-            &layout.cones(),
-            self.clarabel_settings.clone(),
-        )
-        .map_err(|e| MpcSetupError(e.to_string()))?;
-        Ok(PatternProgram {
-            layout,
-            solver,
-            permutation,
-            values: a.nzval,
-        })
     }
 
     /// Solves `problem` and returns the first step's forces.
@@ -313,6 +288,39 @@ impl ConvexMpc {
             solve_time,
         }
     }
+}
+
+/// Sets up the program of `problem`'s stance pattern, in the solver's work buffers
+/// (constraint triplets, right-hand side, linear cost).
+fn new_program(
+    settings: &MpcSettings,
+    clarabel_settings: &DefaultSettings<f64>,
+    unknowns: Unknowns,
+    problem: &MpcProblem,
+    triplets: &mut Vec<(usize, usize, f64)>,
+    b: &mut Vec<f64>,
+    q: &mut Vec<f64>,
+) -> Result<PatternProgram, MpcSetupError> {
+    let layout = Layout::new(problem.stance, unknowns);
+    triplets.clear();
+    fill_constraints(settings, &layout, problem, triplets, b);
+    let (a, permutation) = csc_from_triplets(layout.rows(), layout.columns(), triplets);
+    let p = cost_matrix(settings, &layout);
+    fill_linear_cost(settings, &layout, problem, q);
+    // Clarabel fixes its scaling of the cost at setup, from P and q. Set up from the
+    // weights and the force references alone, as a problem without state references
+    // (the walker's first program always was), not from the references of the instant
+    // a pattern is first met: set up from those, a 20 degree walk at 0.2 m/s took 5.8
+    // interior-point iterations a solve on average instead of 3.9.
+    q[..STATE_DIM * settings.horizon].fill(0.0);
+    let solver = DefaultSolver::new(&p, q, &a, b, &layout.cones(), clarabel_settings.clone())
+        .map_err(|e| MpcSetupError(e.to_string()))?;
+    Ok(PatternProgram {
+        layout,
+        solver,
+        permutation,
+        values: a.nzval,
+    })
 }
 
 #[cfg(test)]
