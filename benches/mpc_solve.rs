@@ -1,8 +1,9 @@
 //! One convex-MPC solve of the default walker (`WalkParams::default()`, the reference preset:
 //! N = 12, dt = 0.02 s; trot, one diagonal in stance for the first half of the horizon, 20
 //! degree lunar ramp), alternating between two seeded states so that every solve starts cold
-//! from new data, as in a walking run; beside it the same solve with every foot's force an
-//! unknown (`ConvexMpc::planning_every_foot`, the program before 2026-12-18) as the baseline.
+//! from new data, as in a walking run: the walker's structured interior-point method
+//! (Riccati recursion over the horizon), and beside it as the baseline the same program
+//! solved by Clarabel (`ConvexMpc::clarabel`, the walker's solver until 2026-12-18).
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -55,16 +56,15 @@ fn mpc_solve(c: &mut Criterion) {
     let mut b = reference;
     b[0] = -0.01;
     b[10] = 0.02;
-    // The stance feet's forces as the unknowns (the walker's program), and every foot's (the
-    // program as first written, the baseline), in one invocation.
+    // The walker's solver and the baseline, in one invocation.
     let programs = [
         (
             "mpc_solve_n12_trot_20deg",
             ConvexMpc::new(settings.clone(), &problem(a)),
         ),
         (
-            "mpc_solve_n12_trot_20deg_every_foot_planned",
-            ConvexMpc::planning_every_foot(settings, &problem(a)),
+            "mpc_solve_n12_trot_20deg_clarabel",
+            ConvexMpc::clarabel(settings, &problem(a)),
         ),
     ];
     for (name, mpc) in programs {

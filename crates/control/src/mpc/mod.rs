@@ -2,8 +2,11 @@
 //! ([`srbd`]) of the robot, planned over a horizon as a second-order cone program
 //! ([`qp`]) whose unknowns are the ground reaction forces.
 
+mod force_cone;
+mod interior_point;
 pub mod qp;
 mod qp_layout;
+mod riccati;
 pub mod srbd;
 
 pub use qp::{ConvexMpc, MpcProblem, MpcSettings, MpcSolution};

@@ -16,8 +16,14 @@
 //! force reference the weight shared by the stance feet (regularising about zero would let
 //! the plan sag).
 //!
-//! Each stance pattern over the horizon has its own sparsity pattern, so a Clarabel solver
-//! is built once per pattern and kept alive; a trot's horizon sweeps through a few dozen
+//! The walker's program is solved by the interior-point method built around the horizon's
+//! structure (`interior_point`, the states eliminated, each Newton system a Riccati
+//! recursion): the same optimum as Clarabel's general sparse factorisation, in about half
+//! the time. The program is also kept as Clarabel is given it (`ConvexMpc::clarabel`),
+//! for the benchmark beside it and the test that shows both plan alike.
+//!
+//! For Clarabel, each stance pattern over the horizon has its own sparsity pattern, so a
+//! solver is built once per pattern and kept alive; a trot's horizon sweeps through a few dozen
 //! patterns, each met again every gait cycle, and each solve only rewrites the numbers
 //! (`update_A`, `update_q`, `update_b`) of its pattern's solver.
 
@@ -29,10 +35,11 @@ use clarabel::solver::{
 };
 use nalgebra::{Matrix3, Vector3};
 
+use super::interior_point::{InteriorPoint, Tolerances};
 use super::qp_layout::{
     Layout, Unknowns, cost_matrix, csc_from_triplets, fill_constraints, fill_linear_cost,
 };
-use super::srbd::{STATE_DIM, State};
+use super::srbd::{DiscreteModel, STATE_DIM, State, discretise};
 
 /// Horizon, step and weights of the MPC.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,6 +77,20 @@ pub struct MpcProblem<'a> {
     pub mu: f64,
     /// Upper bound of each normal force, N.
     pub f_max: f64,
+}
+
+impl MpcProblem<'_> {
+    /// The discrete single-rigid-body model of horizon step `k` for the MPC step `dt`.
+    pub(super) fn step_model(&self, k: usize, dt: f64) -> DiscreteModel {
+        discretise(
+            &self.lever[k],
+            &self.inertia_inv,
+            self.mass,
+            &self.gravity,
+            self.yaw,
+            dt,
+        )
+    }
 }
 
 /// How a solve ended.
@@ -126,7 +147,21 @@ struct PatternProgram {
     values: Vec<f64>,
 }
 
-/// Clarabel solvers kept alive across ticks, one per stance pattern met.
+/// The stopping rule of both solvers. Measured on the walking grid with Clarabel (README,
+/// "Walking controller"): against 1e-5 / 1e-6 these tolerances change a run's CoT by at most
+/// 0.1 % and save one of six interior-point iterations; 1e-3 / 1e-4 saved two but moved a
+/// CoT by 0.74 %.
+const TOLERANCES: Tolerances = Tolerances {
+    max_iterations: 50,
+    gap_abs: 1e-4,
+    gap_rel: 1e-4,
+    feasibility: 1e-5,
+    // Clarabel's reduced tolerances are 5e-5 / 5e-5 / 1e-4 against 1e-8 / 1e-8 / 1e-8.
+    reduced_factor: 10.0,
+};
+
+/// The MPC's solver, kept alive across ticks with its work buffers: the structured
+/// interior-point method, or Clarabel with one solver per stance pattern met.
 pub struct ConvexMpc {
     settings: MpcSettings,
     clarabel_settings: DefaultSettings<f64>,
@@ -135,6 +170,9 @@ pub struct ConvexMpc {
     triplets: Vec<(usize, usize, f64)>,
     b: Vec<f64>,
     q: Vec<f64>,
+    /// The structured method; `None`: Clarabel.
+    structured: Option<InteriorPoint>,
+    tolerances: Tolerances,
 }
 
 /// Why the MPC could not be set up.
@@ -145,23 +183,32 @@ pub struct MpcSetupError(String);
 impl ConvexMpc {
     /// Builds the solver around `nominal` (any problem of the right horizon).
     pub fn new(settings: MpcSettings, nominal: &MpcProblem) -> Result<Self, MpcSetupError> {
-        Self::with_unknowns(settings, nominal, Unknowns::StanceFeet)
+        Self::build(settings, nominal, None, TOLERANCES)
     }
 
-    /// The program as it was first written, every foot's force an unknown at every step (a
-    /// swing foot's acting on nothing): the same plans, kept as the baseline of the MPC
-    /// benchmark and of the test that shows both agree.
+    /// The same program solved by Clarabel: the same plans within the tolerances, kept as
+    /// the baseline of the MPC benchmark and of the test that shows both agree.
+    pub fn clarabel(settings: MpcSettings, nominal: &MpcProblem) -> Result<Self, MpcSetupError> {
+        Self::build(settings, nominal, Some(Unknowns::StanceFeet), TOLERANCES)
+    }
+
+    /// The program as it was first written for Clarabel, every foot's force an unknown at
+    /// every step (a swing foot's acting on nothing): the same plans, kept as the baseline of
+    /// the MPC benchmark and of the test that shows both agree.
     pub fn planning_every_foot(
         settings: MpcSettings,
         nominal: &MpcProblem,
     ) -> Result<Self, MpcSetupError> {
-        Self::with_unknowns(settings, nominal, Unknowns::AllFeet)
+        Self::build(settings, nominal, Some(Unknowns::AllFeet), TOLERANCES)
     }
 
-    fn with_unknowns(
+    /// The structured method (`clarabel: None`) or Clarabel on the program with `clarabel`'s
+    /// unknowns, stopping at `tolerances`.
+    fn build(
         settings: MpcSettings,
         nominal: &MpcProblem,
-        unknowns: Unknowns,
+        clarabel: Option<Unknowns>,
+        tolerances: Tolerances,
     ) -> Result<Self, MpcSetupError> {
         let n_steps = settings.horizon;
         if n_steps > MAX_HORIZON {
@@ -171,30 +218,47 @@ impl ConvexMpc {
         }
         let clarabel_settings: DefaultSettings<f64> = DefaultSettingsBuilder::default()
             .verbose(false)
-            .max_iter(50)
+            .max_iter(tolerances.max_iterations)
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .iterative_refinement_enable(false)
-            // Measured on the walking grid (README, "Walking controller"): against 1e-5 / 1e-6
-            // these tolerances change a run's CoT by at most 0.1 % and save one of six
-            // interior-point iterations; 1e-3 / 1e-4 saved two but moved a CoT by 0.74 %.
-            .tol_gap_abs(1e-4)
-            .tol_gap_rel(1e-4)
-            .tol_feas(1e-5)
+            .tol_gap_abs(tolerances.gap_abs)
+            .tol_gap_rel(tolerances.gap_rel)
+            .tol_feas(tolerances.feasibility)
             .direct_solve_method("qdldl".to_string())
             .build()
             .map_err(|e| MpcSetupError(e.to_string()))?;
         let mut mpc = Self {
             settings,
             clarabel_settings,
-            unknowns,
+            unknowns: clarabel.unwrap_or(Unknowns::StanceFeet),
             programs: HashMap::new(),
             triplets: Vec::new(),
             b: Vec::new(),
             q: Vec::new(),
+            structured: clarabel.is_none().then(InteriorPoint::default),
+            tolerances,
         };
-        mpc.program(nominal)?;
+        if mpc.structured.is_some() {
+            mpc.check_lengths(nominal)?;
+        } else {
+            mpc.program(nominal)?;
+        }
         Ok(mpc)
+    }
+
+    /// `problem`'s slices have one entry per horizon step.
+    fn check_lengths(&self, problem: &MpcProblem) -> Result<(), MpcSetupError> {
+        let n_steps = self.settings.horizon;
+        if problem.x_ref.len() != n_steps
+            || problem.stance.len() != n_steps
+            || problem.lever.len() != n_steps
+        {
+            return Err(MpcSetupError(format!(
+                "problem slices must have the horizon length {n_steps}"
+            )));
+        }
+        Ok(())
     }
 
     /// The settings in use.
@@ -205,15 +269,7 @@ impl ConvexMpc {
     /// The program of `problem`'s stance pattern with `problem`'s numbers written in, built
     /// the first time the pattern is met.
     fn program(&mut self, problem: &MpcProblem) -> Result<&mut PatternProgram, MpcSetupError> {
-        let n_steps = self.settings.horizon;
-        if problem.x_ref.len() != n_steps
-            || problem.stance.len() != n_steps
-            || problem.lever.len() != n_steps
-        {
-            return Err(MpcSetupError(format!(
-                "problem slices must have the horizon length {n_steps}"
-            )));
-        }
+        self.check_lengths(problem)?;
         let key = pattern_key(problem.stance);
         if self.programs.len() >= MAX_PATTERNS && !self.programs.contains_key(&key) {
             self.programs.clear();
@@ -226,6 +282,7 @@ impl ConvexMpc {
             triplets,
             b,
             q,
+            ..
         } = self;
         let program = match programs.entry(key) {
             Entry::Occupied(kept) => kept.into_mut(),
@@ -262,6 +319,20 @@ impl ConvexMpc {
             iterations: 0,
             solve_time: 0.0,
         };
+        let lengths_fit = self.check_lengths(problem).is_ok();
+        if let Some(method) = &mut self.structured {
+            if !lengths_fit {
+                return failed;
+            }
+            let started = std::time::Instant::now();
+            let outcome = method.solve(&self.settings, &self.tolerances, problem);
+            return MpcSolution {
+                forces: outcome.forces,
+                status: outcome.status,
+                iterations: outcome.iterations,
+                solve_time: started.elapsed().as_secs_f64(),
+            };
+        }
         let Ok(program) = self.program(problem) else {
             return failed;
         };
@@ -418,7 +489,7 @@ mod tests {
         let d = trot_data();
         for slope in [0.0f64, 20f64.to_radians()] {
             let p = problem(&d, slope);
-            let mut stance_only = ConvexMpc::new(settings(), &p).expect("setup");
+            let mut stance_only = ConvexMpc::clarabel(settings(), &p).expect("setup");
             let mut all_feet = ConvexMpc::planning_every_foot(settings(), &p).expect("setup");
             let (a, b) = (stance_only.solve(&p), all_feet.solve(&p));
             assert_eq!((a.status, b.status), (MpcStatus::Solved, MpcStatus::Solved));
@@ -431,11 +502,58 @@ mod tests {
         }
     }
 
+    /// Both solvers stopped far tighter than the walker's tolerances.
+    fn tight(clarabel: Option<Unknowns>, p: &MpcProblem) -> ConvexMpc {
+        let tolerances = Tolerances {
+            gap_abs: 1e-9,
+            gap_rel: 1e-9,
+            feasibility: 1e-9,
+            ..TOLERANCES
+        };
+        ConvexMpc::build(settings(), p, clarabel, tolerances).expect("setup")
+    }
+
+    #[test]
+    fn the_structured_method_finds_clarabels_optimum() {
+        let trot = trot_data();
+        let standing = data([true; 4]);
+        for (d, slope) in [
+            (&trot, 0.0f64),
+            (&trot, 20f64.to_radians()),
+            (&standing, 0.5),
+        ] {
+            let p = problem(d, slope);
+            let (a, b) = (
+                tight(None, &p).solve(&p),
+                tight(Some(Unknowns::StanceFeet), &p).solve(&p),
+            );
+            assert_eq!((a.status, b.status), (MpcStatus::Solved, MpcStatus::Solved));
+            // The same optimum: forces agree to a millionth of the weight (42 N).
+            for (fa, fb) in a.forces.iter().zip(&b.forces) {
+                assert!((fa - fb).norm() < 5e-5, "{slope}: {fa} vs {fb}");
+            }
+            // At the walker's tolerances both stop within a small fraction of the weight.
+            let (c, d) = (
+                ConvexMpc::new(settings(), &p).expect("setup").solve(&p),
+                ConvexMpc::clarabel(settings(), &p)
+                    .expect("setup")
+                    .solve(&p),
+            );
+            assert_eq!((c.status, d.status), (MpcStatus::Solved, MpcStatus::Solved));
+            for (fc, (fd, fa)) in c.forces.iter().zip(d.forces.iter().zip(&a.forces)) {
+                assert!(
+                    (fc - fa).norm() < 0.1 && (fd - fa).norm() < 0.1,
+                    "{fc} {fd} {fa}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn each_stance_pattern_keeps_its_own_solver() {
         let trot = trot_data();
         let all = data([true; 4]);
-        let mut mpc = ConvexMpc::new(settings(), &problem(&trot, 0.1)).expect("setup");
+        let mut mpc = ConvexMpc::clarabel(settings(), &problem(&trot, 0.1)).expect("setup");
         let first = mpc.solve(&problem(&trot, 0.1));
         let standing = mpc.solve(&problem(&all, 0.2));
         let again = mpc.solve(&problem(&trot, 0.1));

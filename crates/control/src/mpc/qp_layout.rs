@@ -12,7 +12,7 @@ use clarabel::solver::SupportedConeT;
 use nalgebra::Vector3;
 
 use super::qp::{MpcProblem, MpcSettings};
-use super::srbd::{STATE_DIM, discretise};
+use super::srbd::STATE_DIM;
 
 /// Which feet's forces are unknowns of the program.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -109,14 +109,7 @@ pub(super) fn fill_constraints(
     b.clear();
     b.resize(layout.rows(), 0.0);
     for k in 0..layout.horizon {
-        let model = discretise(
-            &p.lever[k],
-            &p.inertia_inv,
-            p.mass,
-            &p.gravity,
-            p.yaw,
-            settings.dt,
-        );
+        let model = p.step_model(k, settings.dt);
         let row0 = STATE_DIM * k;
         for i in 0..STATE_DIM {
             triplets.push((row0 + i, state_col(k + 1) + i, 1.0));

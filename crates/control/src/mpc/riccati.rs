@@ -1,0 +1,260 @@
+//! The Newton systems of the MPC's interior-point method, solved by a Riccati recursion over
+//! the horizon instead of one sparse factorisation of the whole program.
+//!
+//! Each Newton step asks for the forces `du` that minimise
+//! `sum_k 1/2 dx_k^T Q dx_k + 1/2 du_k^T R_k du_k - g_k^T du_k` under the homogeneous
+//! dynamics `dx_{k+1} = A dx_k + B_k du_k`, `dx_0 = 0`, where `R_k` is the force weight plus
+//! the cones' Newton blocks (`force_cone`). The recursion factors one 12 x 12 matrix a step
+//! (`S_k = R_k + B_k^T P_{k+1} B_k`) and so costs a fixed amount of work per step, where a
+//! general sparse factorisation of the same program pays for its generality in indexing.
+//! A step's forces are all four feet's; a swing foot's are held at zero by an identity block
+//! and zero columns of `B_k`.
+
+use nalgebra::{Cholesky, Matrix3, SMatrix, SVector};
+
+use super::srbd::{INPUT_DIM, STATE_DIM, State};
+
+/// The four feet's forces of one step.
+pub(super) type StepForces = SVector<f64, INPUT_DIM>;
+/// A 12 x 12 matrix: state by state, force by force or force by state.
+pub(super) type Square = SMatrix<f64, STATE_DIM, STATE_DIM>;
+/// The rows of `B_k` that are not zero: how the forces move the angular velocity and the
+/// velocity.
+pub(super) type Reach = SMatrix<f64, 6, INPUT_DIM>;
+
+/// The linear dynamics over the horizon: `x_{k+1} = A x_k + B_k u_k + c`, where `B_k` is
+/// zero but in its rows 6..12 (`reach[k]`) and `A = I + E` is the single rigid body's
+/// transition (`srbd`): `E` carries the angular velocity into the attitude through
+/// `attitude_rate` (`Rz(yaw)^T dt`) and the velocity into the position through `dt`, and
+/// is zero elsewhere, so products with `A` cost a few 3 x 3 blocks.
+#[derive(Clone, Debug)]
+pub(super) struct Dynamics {
+    pub attitude_rate: Matrix3<f64>,
+    pub dt: f64,
+    pub reach: Vec<Reach>,
+    pub affine: State,
+}
+
+impl Dynamics {
+    /// `A x`.
+    pub fn advance(&self, x: &State) -> State {
+        let mut next = *x;
+        let mut attitude = next.fixed_rows_mut::<3>(0);
+        attitude += self.attitude_rate * x.fixed_rows::<3>(6);
+        let mut position = next.fixed_rows_mut::<3>(3);
+        position += x.fixed_rows::<3>(9) * self.dt;
+        next
+    }
+
+    /// `A^T p`.
+    pub fn retreat(&self, p: &State) -> State {
+        let mut back = *p;
+        let mut omega = back.fixed_rows_mut::<3>(6);
+        omega += self.attitude_rate.transpose() * p.fixed_rows::<3>(0);
+        let mut velocity = back.fixed_rows_mut::<3>(9);
+        velocity += p.fixed_rows::<3>(3) * self.dt;
+        back
+    }
+
+    /// `m A` for a matrix `m` of twelve columns.
+    fn right_transition<const R: usize>(
+        &self,
+        m: &SMatrix<f64, R, STATE_DIM>,
+    ) -> SMatrix<f64, R, STATE_DIM> {
+        let mut out = *m;
+        let mut omega = out.fixed_columns_mut::<3>(6);
+        omega += m.fixed_columns::<3>(0) * self.attitude_rate;
+        let mut velocity = out.fixed_columns_mut::<3>(9);
+        velocity += m.fixed_columns::<3>(3) * self.dt;
+        out
+    }
+
+    /// `A^T m A` for a symmetric `m`.
+    fn sandwich(&self, m: &Square) -> Square {
+        self.right_transition(&self.right_transition(m).transpose())
+    }
+
+    /// `B_k u`.
+    pub fn push(&self, k: usize, u: &StepForces) -> State {
+        let mut pushed = State::zeros();
+        pushed
+            .fixed_rows_mut::<6>(6)
+            .copy_from(&(self.reach[k] * u));
+        pushed
+    }
+
+    /// `B_k^T p`.
+    pub fn pull(&self, k: usize, p: &State) -> StepForces {
+        self.reach[k].transpose() * p.fixed_rows::<6>(6)
+    }
+}
+
+/// One step's part of the factorisation.
+#[derive(Clone, Debug)]
+struct Stage {
+    /// `L` of `S_k = R_k + B_k^T P_{k+1} B_k = L L^T`.
+    factor: Square,
+    /// `Y = L^-1 B_k^T P_{k+1} A`.
+    gain: Square,
+}
+
+/// The factored Newton system of one interior-point iteration.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Riccati {
+    stages: Vec<Stage>,
+    /// `L^-1 (B_k^T p_{k+1} - g_k)`, one a step (the solve's work buffer).
+    offsets: Vec<StepForces>,
+}
+
+/// The Newton system was not positive definite (a weight or a cone block was not finite).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct NotPositiveDefinite;
+
+impl Riccati {
+    /// Factors the system of `dynamics`, state weights `state_weights` (diagonal of Q) and
+    /// force blocks `force_weights` (`R_k`, one a step).
+    pub fn factor(
+        &mut self,
+        dynamics: &Dynamics,
+        state_weights: &State,
+        force_weights: &[Square],
+    ) -> Result<(), NotPositiveDefinite> {
+        let n = force_weights.len();
+        let q = Square::from_diagonal(state_weights);
+        let mut cost_to_go = q;
+        self.stages.resize(
+            n,
+            Stage {
+                factor: Square::zeros(),
+                gain: Square::zeros(),
+            },
+        );
+        for k in (0..n).rev() {
+            // P B_k, B_k being zero but in its rows 6..12.
+            let pb: Square = cost_to_go.fixed_columns::<6>(6) * dynamics.reach[k];
+            let schur = force_weights[k] + dynamics.reach[k].transpose() * pb.fixed_rows::<6>(6);
+            let factor = Cholesky::new(schur).ok_or(NotPositiveDefinite)?.unpack();
+            let stage = &mut self.stages[k];
+            stage.gain = dynamics.right_transition(&pb.transpose());
+            if !factor.solve_lower_triangular_mut(&mut stage.gain) {
+                return Err(NotPositiveDefinite);
+            }
+            stage.factor = factor;
+            if k > 0 {
+                cost_to_go = q + dynamics.sandwich(&cost_to_go) - stage.gain.tr_mul(&stage.gain);
+            }
+        }
+        Ok(())
+    }
+
+    /// The forces `du` of the factored system for the linear terms `g` (one a step).
+    pub fn solve(&mut self, dynamics: &Dynamics, g: &[StepForces], du: &mut [StepForces]) {
+        let n = self.stages.len();
+        self.offsets.resize(n, StepForces::zeros());
+        // Backward: with y = L^-1 (B^T p - g), the step's feedforward is -L^-T y and the
+        // cost-to-go's linear term p <- A^T p - Y^T y.
+        let mut p = State::zeros();
+        for k in (0..n).rev() {
+            let stage = &self.stages[k];
+            let mut y = dynamics.pull(k, &p) - g[k];
+            stage.factor.solve_lower_triangular_unchecked_mut(&mut y);
+            p = dynamics.retreat(&p) - stage.gain.tr_mul(&y);
+            self.offsets[k] = y;
+        }
+        // Forward: du = -L^-T (y + Y dx).
+        let mut dx = State::zeros();
+        for (k, (stage, du)) in self.stages.iter().zip(du.iter_mut()).enumerate() {
+            let mut step = self.offsets[k] + stage.gain * dx;
+            stage
+                .factor
+                .tr_solve_lower_triangular_unchecked_mut(&mut step);
+            *du = -step;
+            dx = dynamics.advance(&dx) + dynamics.push(k, du);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The recursion against the Newton system written out densely: the states stacked as
+    //! `dx = G du`, the Hessian `G^T Q G + R` factored whole.
+
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn the_recursion_solves_the_dense_newton_system() {
+        let n = 5;
+        let dt = 0.02;
+        let attitude_rate = Matrix3::new(0.9, 0.3, 0.0, -0.3, 0.9, 0.0, 0.0, 0.0, 1.0) * dt;
+        let mut transition = Square::identity();
+        transition
+            .fixed_view_mut::<3, 3>(0, 6)
+            .copy_from(&attitude_rate);
+        for i in 0..3 {
+            transition[(3 + i, 9 + i)] = dt;
+        }
+        let reach: Vec<Reach> = (0..n)
+            .map(|k| Reach::from_fn(|i, j| (((i + 2 * j + 3 * k) % 7) as f64 - 3.0) * 0.01))
+            .collect();
+        let dynamics = Dynamics {
+            attitude_rate,
+            dt,
+            reach,
+            affine: State::zeros(),
+        };
+        // The structured products are the dense ones.
+        let x = State::from_fn(|i, _| (i as f64 * 0.7).cos());
+        assert!((dynamics.advance(&x) - transition * x).amax() < 1e-15);
+        assert!((dynamics.retreat(&x) - transition.transpose() * x).amax() < 1e-15);
+        let m = Square::from_fn(|i, j| ((i * 3 + j * 5) % 11) as f64);
+        let m = m + m.transpose();
+        assert!((dynamics.sandwich(&m) - transition.transpose() * m * transition).amax() < 1e-12);
+        let weights = State::from_fn(|i, _| 1.0 + i as f64);
+        let blocks: Vec<Square> = (0..n)
+            .map(|k| {
+                let m = Square::from_fn(|i, j| ((i * j + k) % 5) as f64 * 0.1);
+                m * m.transpose() + Square::identity() * 0.5
+            })
+            .collect();
+        let g: Vec<StepForces> = (0..n)
+            .map(|k| StepForces::from_fn(|i, _| ((i + k) as f64).sin()))
+            .collect();
+        let mut riccati = Riccati::default();
+        riccati
+            .factor(&dynamics, &weights, &blocks)
+            .expect("factor");
+        let mut du = vec![StepForces::zeros(); n];
+        riccati.solve(&dynamics, &g, &mut du);
+
+        let m = INPUT_DIM * n;
+        let mut stacked = DMatrix::<f64>::zeros(STATE_DIM * n, m);
+        for j in 0..n {
+            let mut b = Square::zeros();
+            b.fixed_rows_mut::<6>(6).copy_from(&dynamics.reach[j]);
+            let mut effect = b;
+            for k in j + 1..=n {
+                stacked
+                    .view_mut((STATE_DIM * (k - 1), INPUT_DIM * j), (STATE_DIM, INPUT_DIM))
+                    .copy_from(&effect);
+                effect = transition * effect;
+            }
+        }
+        let q = DMatrix::from_diagonal(&DVector::from_iterator(
+            STATE_DIM * n,
+            (0..n).flat_map(|_| weights.iter().copied().collect::<Vec<_>>()),
+        ));
+        let mut hessian = stacked.transpose() * q * &stacked;
+        for (k, block) in blocks.iter().enumerate() {
+            let mut view = hessian.view_mut((INPUT_DIM * k, INPUT_DIM * k), (INPUT_DIM, INPUT_DIM));
+            view += block;
+        }
+        let rhs = DVector::from_iterator(m, g.iter().flatten().copied());
+        let expected = hessian.cholesky().expect("positive definite").solve(&rhs);
+        let got = DVector::from_iterator(m, du.iter().flatten().copied());
+        assert!(
+            (&got - &expected).amax() < 1e-10 * expected.amax(),
+            "{got} vs {expected}"
+        );
+    }
+}
