@@ -20,7 +20,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::force_cone::{ConePoint, NtScaling};
 use super::qp::{MpcProblem, MpcSettings, MpcStatus};
-use super::riccati::{Dynamics, NotPositiveDefinite, Reach, Riccati, Square, StepForces};
+use super::riccati::{Dynamics, NotPositiveDefinite, Reach, Riccati, Slots, Square, StepForces};
 use super::srbd::State;
 
 /// When the method stops.
@@ -315,12 +315,12 @@ impl InteriorPoint {
             dt: settings.dt,
             reach,
             affine,
+            slots: p.stance.iter().map(Slots::of).collect(),
         }
     }
 
     /// The force blocks of the Newton system: the force weight plus each planned force's
-    /// cone block under scaling `scaling(i)`; identity for a swing foot, whose force stays
-    /// zero.
+    /// cone block under scaling `scaling(i)` (a swing foot's entries are not read).
     fn fill_blocks(
         &mut self,
         settings: &MpcSettings,

@@ -4,11 +4,11 @@
 //! Each Newton step asks for the forces `du` that minimise
 //! `sum_k 1/2 dx_k^T Q dx_k + 1/2 du_k^T R_k du_k - g_k^T du_k` under the homogeneous
 //! dynamics `dx_{k+1} = A dx_k + B_k du_k`, `dx_0 = 0`, where `R_k` is the force weight plus
-//! the cones' Newton blocks (`force_cone`). The recursion factors one 12 x 12 matrix a step
-//! (`S_k = R_k + B_k^T P_{k+1} B_k`) and so costs a fixed amount of work per step, where a
-//! general sparse factorisation of the same program pays for its generality in indexing.
-//! A step's forces are all four feet's; a swing foot's are held at zero by an identity block
-//! and zero columns of `B_k`.
+//! the cones' Newton blocks (`force_cone`). The recursion factors one small dense matrix a
+//! step (`S_k = R_k + B_k^T P_{k+1} B_k`) and so costs a fixed amount of work per step, where
+//! a general sparse factorisation of the same program pays for its generality in indexing.
+//! A step's forces are stored as all four feet's, but only its stance feet's entries are
+//! unknowns: a trot's steps factor 6 x 6 matrices, and a swing foot's force comes out zero.
 
 use nalgebra::{Cholesky, Matrix3, SMatrix, SVector};
 
@@ -33,6 +33,29 @@ pub(super) struct Dynamics {
     pub dt: f64,
     pub reach: Vec<Reach>,
     pub affine: State,
+    /// Each step's planned force entries (the stance feet's).
+    pub slots: Vec<Slots>,
+}
+
+/// The entries of a step's twelve forces that are planned: those of its stance feet.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(super) struct Slots {
+    index: [usize; INPUT_DIM],
+    size: usize,
+}
+
+impl Slots {
+    /// The stance feet's entries, in foot order.
+    pub fn of(stance: &[bool; 4]) -> Self {
+        let mut slots = Self::default();
+        for foot in (0..4).filter(|&foot| stance[foot]) {
+            for c in 0..3 {
+                slots.index[slots.size] = 3 * foot + c;
+                slots.size += 1;
+            }
+        }
+        slots
+    }
 }
 
 impl Dynamics {
@@ -89,13 +112,92 @@ impl Dynamics {
     }
 }
 
-/// One step's part of the factorisation.
+/// One step's part of the factorisation, over the step's planned entries only (a swing
+/// foot's force is no unknown): the leading `size x size` block and `size` rows are used.
 #[derive(Clone, Debug)]
 struct Stage {
     /// `L` of `S_k = R_k + B_k^T P_{k+1} B_k = L L^T`.
     factor: Square,
     /// `Y = L^-1 B_k^T P_{k+1} A`.
     gain: Square,
+}
+
+/// Calls the generic `$f::<M>` for a step of `$size` (3, 6, 9 or 12) planned entries, so
+/// that a trot's steps factor 6 x 6 matrices, not 12 x 12 ones.
+macro_rules! by_size {
+    ($size:expr, $f:ident ( $($arg:expr),* )) => {
+        match $size {
+            3 => $f::<3>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            9 => $f::<9>($($arg),*),
+            _ => $f::<12>($($arg),*),
+        }
+    };
+}
+
+/// Factors step `k` (of `M` planned entries) into `stage`; returns `Y^T Y`.
+fn factor_step<const M: usize>(
+    stage: &mut Stage,
+    dynamics: &Dynamics,
+    k: usize,
+    cost_to_go: &Square,
+    block: &Square,
+) -> Result<Square, NotPositiveDefinite> {
+    let index = &dynamics.slots[k].index;
+    let reach = &dynamics.reach[k];
+    let beta = SMatrix::<f64, 6, M>::from_fn(|r, j| reach[(r, index[j])]);
+    let weight = SMatrix::<f64, M, M>::from_fn(|i, j| block[(index[i], index[j])]);
+    // P B_k, B_k being zero but in its rows 6..12.
+    let pb: SMatrix<f64, STATE_DIM, M> = cost_to_go.fixed_columns::<6>(6) * beta;
+    let schur = weight + beta.transpose() * pb.fixed_rows::<6>(6);
+    let factor = Cholesky::new(schur).ok_or(NotPositiveDefinite)?.unpack();
+    let mut gain = dynamics.right_transition(&pb.transpose());
+    if !factor.solve_lower_triangular_mut(&mut gain) {
+        return Err(NotPositiveDefinite);
+    }
+    stage.factor.fixed_view_mut::<M, M>(0, 0).copy_from(&factor);
+    stage
+        .gain
+        .fixed_view_mut::<M, STATE_DIM>(0, 0)
+        .copy_from(&gain);
+    Ok(gain.tr_mul(&gain))
+}
+
+/// The backward pass at a step of `M` planned entries: `y = L^-1 v` (in `y`'s leading
+/// entries) and `Y^T y`.
+fn backward_step<const M: usize>(
+    stage: &Stage,
+    slots: &Slots,
+    v: &StepForces,
+    y: &mut StepForces,
+) -> State {
+    let mut packed = SVector::<f64, M>::from_fn(|j, _| v[slots.index[j]]);
+    stage
+        .factor
+        .fixed_view::<M, M>(0, 0)
+        .solve_lower_triangular_unchecked_mut(&mut packed);
+    y.fixed_rows_mut::<M>(0).copy_from(&packed);
+    stage.gain.fixed_view::<M, STATE_DIM>(0, 0).tr_mul(&packed)
+}
+
+/// The forward pass at a step of `M` planned entries: `du = -L^-T (y + Y dx)`, scattered to
+/// the step's forces (zero for a swing foot).
+fn forward_step<const M: usize>(
+    stage: &Stage,
+    slots: &Slots,
+    y: &StepForces,
+    dx: &State,
+) -> StepForces {
+    let mut step = y.fixed_rows::<M>(0) + stage.gain.fixed_view::<M, STATE_DIM>(0, 0) * dx;
+    stage
+        .factor
+        .fixed_view::<M, M>(0, 0)
+        .tr_solve_lower_triangular_unchecked_mut(&mut step);
+    let mut du = StepForces::zeros();
+    for j in 0..M {
+        du[slots.index[j]] = -step[j];
+    }
+    du
 }
 
 /// The factored Newton system of one interior-point iteration.
@@ -112,7 +214,7 @@ pub(super) struct NotPositiveDefinite;
 
 impl Riccati {
     /// Factors the system of `dynamics`, state weights `state_weights` (diagonal of Q) and
-    /// force blocks `force_weights` (`R_k`, one a step).
+    /// force blocks `force_weights` (one a step; only a step's planned entries are read).
     pub fn factor(
         &mut self,
         dynamics: &Dynamics,
@@ -130,24 +232,25 @@ impl Riccati {
             },
         );
         for k in (0..n).rev() {
-            // P B_k, B_k being zero but in its rows 6..12.
-            let pb: Square = cost_to_go.fixed_columns::<6>(6) * dynamics.reach[k];
-            let schur = force_weights[k] + dynamics.reach[k].transpose() * pb.fixed_rows::<6>(6);
-            let factor = Cholesky::new(schur).ok_or(NotPositiveDefinite)?.unpack();
+            let size = dynamics.slots[k].size;
             let stage = &mut self.stages[k];
-            stage.gain = dynamics.right_transition(&pb.transpose());
-            if !factor.solve_lower_triangular_mut(&mut stage.gain) {
-                return Err(NotPositiveDefinite);
-            }
-            stage.factor = factor;
+            let reduction = if size == 0 {
+                Square::zeros()
+            } else {
+                by_size!(
+                    size,
+                    factor_step(stage, dynamics, k, &cost_to_go, &force_weights[k])
+                )?
+            };
             if k > 0 {
-                cost_to_go = q + dynamics.sandwich(&cost_to_go) - stage.gain.tr_mul(&stage.gain);
+                cost_to_go = q + dynamics.sandwich(&cost_to_go) - reduction;
             }
         }
         Ok(())
     }
 
-    /// The forces `du` of the factored system for the linear terms `g` (one a step).
+    /// The forces `du` of the factored system for the linear terms `g` (one a step; a
+    /// swing foot's entries are ignored and its forces come out zero).
     pub fn solve(&mut self, dynamics: &Dynamics, g: &[StepForces], du: &mut [StepForces]) {
         let n = self.stages.len();
         self.offsets.resize(n, StepForces::zeros());
@@ -155,20 +258,30 @@ impl Riccati {
         // cost-to-go's linear term p <- A^T p - Y^T y.
         let mut p = State::zeros();
         for k in (0..n).rev() {
-            let stage = &self.stages[k];
-            let mut y = dynamics.pull(k, &p) - g[k];
-            stage.factor.solve_lower_triangular_unchecked_mut(&mut y);
-            p = dynamics.retreat(&p) - stage.gain.tr_mul(&y);
-            self.offsets[k] = y;
+            let slots = &dynamics.slots[k];
+            let v = dynamics.pull(k, &p) - g[k];
+            let back = if slots.size == 0 {
+                State::zeros()
+            } else {
+                by_size!(
+                    slots.size,
+                    backward_step(&self.stages[k], slots, &v, &mut self.offsets[k])
+                )
+            };
+            p = dynamics.retreat(&p) - back;
         }
         // Forward: du = -L^-T (y + Y dx).
         let mut dx = State::zeros();
-        for (k, (stage, du)) in self.stages.iter().zip(du.iter_mut()).enumerate() {
-            let mut step = self.offsets[k] + stage.gain * dx;
-            stage
-                .factor
-                .tr_solve_lower_triangular_unchecked_mut(&mut step);
-            *du = -step;
+        for (k, du) in du.iter_mut().enumerate().take(n) {
+            let slots = &dynamics.slots[k];
+            *du = if slots.size == 0 {
+                StepForces::zeros()
+            } else {
+                by_size!(
+                    slots.size,
+                    forward_step(&self.stages[k], slots, &self.offsets[k], &dx)
+                )
+            };
             dx = dynamics.advance(&dx) + dynamics.push(k, du);
         }
     }
@@ -194,14 +307,30 @@ mod tests {
         for i in 0..3 {
             transition[(3 + i, 9 + i)] = dt;
         }
+        // Every stance count a step can have, a flight step among them.
+        let stance = [
+            [true; 4],
+            [true, false, false, true],
+            [false; 4],
+            [false, true, true, true],
+            [false, true, false, false],
+        ];
+        let slots: Vec<Slots> = stance.iter().map(Slots::of).collect();
+        let planned = |k: usize, i: usize| stance[k][i / 3];
         let reach: Vec<Reach> = (0..n)
-            .map(|k| Reach::from_fn(|i, j| (((i + 2 * j + 3 * k) % 7) as f64 - 3.0) * 0.01))
+            .map(|k| {
+                Reach::from_fn(|i, j| {
+                    let value = (((i + 2 * j + 3 * k) % 7) as f64 - 3.0) * 0.01;
+                    if planned(k, j) { value } else { 0.0 }
+                })
+            })
             .collect();
         let dynamics = Dynamics {
             attitude_rate,
             dt,
             reach,
             affine: State::zeros(),
+            slots,
         };
         // The structured products are the dense ones.
         let x = State::from_fn(|i, _| (i as f64 * 0.7).cos());
@@ -211,14 +340,29 @@ mod tests {
         let m = m + m.transpose();
         assert!((dynamics.sandwich(&m) - transition.transpose() * m * transition).amax() < 1e-12);
         let weights = State::from_fn(|i, _| 1.0 + i as f64);
+        // A swing foot's entries are no unknowns: in the dense system below they decouple
+        // (zero columns of B, identity weight, zero linear term) and so come out zero.
         let blocks: Vec<Square> = (0..n)
             .map(|k| {
                 let m = Square::from_fn(|i, j| ((i * j + k) % 5) as f64 * 0.1);
-                m * m.transpose() + Square::identity() * 0.5
+                let full = m * m.transpose() + Square::identity() * 0.5;
+                Square::from_fn(|i, j| match (planned(k, i), planned(k, j)) {
+                    (true, true) => full[(i, j)],
+                    _ if i == j => 1.0,
+                    _ => 0.0,
+                })
             })
             .collect();
         let g: Vec<StepForces> = (0..n)
-            .map(|k| StepForces::from_fn(|i, _| ((i + k) as f64).sin()))
+            .map(|k| {
+                StepForces::from_fn(|i, _| {
+                    if planned(k, i) {
+                        ((i + k) as f64).sin()
+                    } else {
+                        0.0
+                    }
+                })
+            })
             .collect();
         let mut riccati = Riccati::default();
         riccati
