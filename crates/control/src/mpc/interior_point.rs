@@ -8,13 +8,15 @@
 //! force (`force_cone`): Nesterov-Todd scaling, an affine step, Mehrotra's centring
 //! `sigma = (1 - alpha_affine)^3` with his second-order correction, and steps of 0.99 of the
 //! way to the boundary. It starts from CVXOPT's initial point, the least-squares solution
-//! with unit scaling shifted into the cone. The stopping rule has the form of Clarabel's
-//! (residuals relative to the data, and a duality gap absolute or relative to the cost), with
-//! the gap taken relative to the MPC's cost itself, which is never negative: relative to the
-//! program's objective as Clarabel is given it (the cost less its constant part, a few
-//! hundred times larger and negative) the same tolerance stopped 0.15 N short of the optimum
-//! where Clarabel, on its equilibrated program, stopped within 0.02 N; the program is always strictly feasible (a small upright force is
-//! inside every cone and bound), so it needs no infeasibility certificates.
+//! with unit scaling shifted into the cone.
+//!
+//! The stopping rule has the form of Clarabel's (residuals relative to the data, and a
+//! duality gap absolute or relative to the cost), with the gap taken relative to the MPC's
+//! cost itself, which is never negative: relative to the program's objective as Clarabel is
+//! given it (the cost less its constant part, a few hundred times larger and negative) the
+//! same tolerance stopped 0.15 N short of the optimum where Clarabel, on its equilibrated
+//! program, stopped within 0.02 N. The program is always strictly feasible (a small upright
+//! force is inside every cone and bound), so it needs no infeasibility certificates.
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,8 +1,9 @@
-//! The MPC as a second-order cone program for Clarabel.
+//! The MPC as a second-order cone program, and its two solvers.
 //!
-//! Unknowns `z = [x_1 .. x_N, u_0 .. u_{N-1}]` (sparse form: states are kept as variables,
-//! which keeps the matrices block-sparse and the solve time linear in N), where `u_k` holds
-//! the forces of the feet in stance at step k. Constraints:
+//! As Clarabel is given it, the unknowns are `z = [x_1 .. x_N, u_0 .. u_{N-1}]` (sparse
+//! form: states are kept as variables, which keeps the matrices block-sparse and the solve
+//! time linear in N), where `u_k` holds the forces of the feet in stance at step k; the
+//! structured method (below) eliminates the states. Constraints:
 //!
 //! - dynamics `x_{k+1} - A x_k - B_k u_k = c` (zero cone; `A x_0` moves to the right side);
 //! - per stance foot and step `f_n <= f_max` (nonnegative cone);
@@ -156,7 +157,8 @@ const TOLERANCES: Tolerances = Tolerances {
     gap_abs: 1e-4,
     gap_rel: 1e-4,
     feasibility: 1e-5,
-    // Clarabel's reduced tolerances are 5e-5 / 5e-5 / 1e-4 against 1e-8 / 1e-8 / 1e-8.
+    // The structured method's solve stopped by the iteration limit counts as reduced
+    // accuracy within ten times these (Clarabel's reduced tolerances are its own).
     reduced_factor: 10.0,
 };
 
