@@ -329,7 +329,8 @@ impl InteriorPoint {
         mu: f64,
         scaling: impl Fn(usize) -> NtScaling,
     ) {
-        self.blocks.iter_mut().for_each(|b| *b = Square::identity());
+        // Only the planned feet's diagonal 3 x 3 blocks are read, and all are written here;
+        // the blocks between two feet stay zero from `set_up`.
         for (i, x) in self.planned.iter().enumerate() {
             self.blocks[x.step]
                 .fixed_view_mut::<3, 3>(3 * x.foot, 3 * x.foot)

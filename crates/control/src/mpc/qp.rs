@@ -321,7 +321,8 @@ impl ConvexMpc {
             iterations: 0,
             solve_time: 0.0,
         };
-        let lengths_fit = self.check_lengths(problem).is_ok();
+        // Clarabel's path checks the lengths as it looks up its program.
+        let lengths_fit = self.structured.is_none() || self.check_lengths(problem).is_ok();
         if let Some(method) = &mut self.structured {
             if !lengths_fit {
                 return failed;
