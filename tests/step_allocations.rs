@@ -1,6 +1,7 @@
 //! The physics step allocates nothing once the scene is settled (issue #14, rapier patch
 //! item 7): the world under the real controllers, the walker at 1 substep and the slider at
-//! 2 (the modes' defaults) and 4, on tilted lunar ramps. Only the steps are counted; the
+//! 2 (the modes' defaults) and 4, on tilted lunar ramps, and the slider on lunar regolith
+//! (the soil's contact reuses its node buffers). Only the steps are counted; the
 //! controllers run between them, outside the count.
 //!
 //! On a tilted ramp the ramp box's bounding box holds the whole robot, so every link's pair
@@ -12,7 +13,7 @@
 use std::alloc::System;
 
 use glissade::control::Controller;
-use glissade::model::{Mode, RobotModel, Scenario, ScenarioConfig};
+use glissade::model::{Mode, RobotModel, Scenario, ScenarioConfig, TerrainKind};
 use glissade::sim::World;
 use glissade::study::rigid_run::prepare;
 use glissade::study::run_config::ControllerParams;
@@ -28,12 +29,18 @@ const COUNTED_STEPS: usize = 2000;
 
 /// Allocations and reallocations made inside `World::step` over `COUNTED_STEPS` steps of
 /// `mode` on `slope_deg`, after `WARM_UP_STEPS` uncounted ones.
-fn allocations_in_steps(mode: Mode, slope_deg: f64, substeps: usize) -> usize {
+fn allocations_in_steps(
+    mode: Mode,
+    slope_deg: f64,
+    substeps: usize,
+    terrain: TerrainKind,
+) -> usize {
     let model = RobotModel::aliengo().expect("model");
     let scenario = Scenario::new(ScenarioConfig {
         slope_deg,
         substeps,
         seed: 3,
+        terrain,
         ..ScenarioConfig::default()
     })
     .expect("scenario");
@@ -62,18 +69,20 @@ fn allocations_in_steps(mode: Mode, slope_deg: f64, substeps: usize) -> usize {
 
 #[test]
 fn a_settled_step_allocates_nothing() {
-    for (mode, slope_deg, substeps) in [
-        (Mode::Walk, 20.0, 1),
-        (Mode::Slide, 35.0, 2),
-        (Mode::Slide, 10.0, 4),
+    for (mode, slope_deg, substeps, terrain) in [
+        (Mode::Walk, 20.0, 1, TerrainKind::Rigid),
+        (Mode::Slide, 35.0, 2, TerrainKind::Rigid),
+        (Mode::Slide, 10.0, 4, TerrainKind::Rigid),
+        // The belly pressing lunar regolith: the soil's contact keeps its buffers.
+        (Mode::Slide, 10.0, 2, TerrainKind::Regolith),
     ] {
-        let allocations = allocations_in_steps(mode, slope_deg, substeps);
+        let allocations = allocations_in_steps(mode, slope_deg, substeps, terrain);
         println!(
-            "{mode:?}, {slope_deg} degrees, {substeps} substeps: {allocations} allocations in {COUNTED_STEPS} steps"
+            "{mode:?} on {terrain:?}, {slope_deg} degrees, {substeps} substeps: {allocations} allocations in {COUNTED_STEPS} steps"
         );
         assert_eq!(
             allocations, 0,
-            "{mode:?} on {slope_deg} degrees at {substeps} substeps: {allocations} allocations in {COUNTED_STEPS} steps"
+            "{mode:?} on {terrain:?}, {slope_deg} degrees at {substeps} substeps: {allocations} allocations in {COUNTED_STEPS} steps"
         );
     }
 }

@@ -55,13 +55,20 @@ pub trait ContactShape {
     }
 
     /// For each of `points` (x, y and the ground's height there), the body's underside where
-    /// it lies below the ground, `None` where it does not (a shape may place itself once for
-    /// all of them, and stop early where it is clearly above).
-    fn pressing(&self, pose: &BodyPose, points: &[(Vector2<f64>, f64)]) -> Vec<Option<f64>> {
-        points
-            .iter()
-            .map(|(p, ground)| self.bottom(pose, p.x, p.y).filter(|z| z < ground))
-            .collect()
+    /// it lies below the ground, `None` where it does not, written over `out` (a shape may
+    /// place itself once for all of them, and stop early where it is clearly above).
+    fn pressing(
+        &self,
+        pose: &BodyPose,
+        points: &[(Vector2<f64>, f64)],
+        out: &mut Vec<Option<f64>>,
+    ) {
+        out.clear();
+        out.extend(
+            points
+                .iter()
+                .map(|(p, ground)| self.bottom(pose, p.x, p.y).filter(|z| z < ground)),
+        );
     }
 }
 
@@ -174,6 +181,20 @@ struct Underside {
 /// Spacing of the underside samples, m.
 const UNDERSIDE_STEP_M: f64 = 0.0025;
 
+/// How many terrain nodes [`ConvexHull::pressing`] searches side by side.
+const NODES_SIDE_BY_SIDE: usize = 4;
+
+/// Where one node's search for the underside above it stands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Search {
+    /// Still iterating.
+    Running,
+    /// At a fixed point.
+    Reached,
+    /// The vertical misses the underside, or the underside is well above the ground.
+    Missed,
+}
+
 impl Underside {
     /// Bilinear height at body-frame (u, v); `None` off the sampled underside.
     fn at(&self, u: f64, v: f64) -> Option<f64> {
@@ -182,7 +203,9 @@ impl Underside {
         if fx < 0.0 || fy < 0.0 {
             return None;
         }
-        let (i, j) = (fx.floor() as usize, fy.floor() as usize);
+        // Truncation is the floor here (fx, fy >= 0), without a call to libm's `floor`
+        // (baseline x86-64 has no rounding instruction): the same indices.
+        let (i, j) = (fx as usize, fy as usize);
         if i + 1 >= self.nx || j + 1 >= self.ny {
             return None;
         }
@@ -307,27 +330,53 @@ impl ContactShape for ConvexHull {
         self.placed(pose).bottom(x, y)
     }
 
-    fn pressing(&self, pose: &BodyPose, points: &[(Vector2<f64>, f64)]) -> Vec<Option<f64>> {
+    fn pressing(
+        &self,
+        pose: &BodyPose,
+        points: &[(Vector2<f64>, f64)],
+        out: &mut Vec<Option<f64>>,
+    ) {
         let r = pose.rotation.to_rotation_matrix();
         let inverse = r.transpose();
-        points
-            .iter()
-            .map(|&(p, ground)| {
-                // The underside point above (x, y): a fixed point, started at the ground's
-                // height (exact for an untilted body, second order in the tilt otherwise).
-                let mut z = ground;
-                for _ in 0..3 {
-                    let q = inverse * (Vector3::new(p.x, p.y, z) - pose.position);
-                    let under = self.underside.at(q.x, q.y)?;
+        out.clear();
+        // The underside point above (x, y): a fixed point, started at the ground's height
+        // (exact for an untilted body, second order in the tilt otherwise). Each node's
+        // iterations are a chain of dependent divisions and loads, so four nodes iterate side
+        // by side, each exactly as it would alone.
+        for nodes in points.chunks(NODES_SIDE_BY_SIDE) {
+            let mut z = [0.0; NODES_SIDE_BY_SIDE];
+            let mut search = [Search::Running; NODES_SIDE_BY_SIDE];
+            for (k, &(_, ground)) in nodes.iter().enumerate() {
+                z[k] = ground;
+            }
+            for _ in 0..3 {
+                for (k, &(p, ground)) in nodes.iter().enumerate() {
+                    if search[k] != Search::Running {
+                        continue;
+                    }
+                    let q = inverse * (Vector3::new(p.x, p.y, z[k]) - pose.position);
+                    let Some(under) = self.underside.at(q.x, q.y) else {
+                        search[k] = Search::Missed;
+                        continue;
+                    };
                     let world = pose.position + r * Vector3::new(q.x, q.y, under);
-                    z = world.z;
-                    if z > ground + 0.01 {
-                        return None;
+                    let reached = world.z == z[k];
+                    z[k] = world.z;
+                    if z[k] > ground + 0.01 {
+                        search[k] = Search::Missed;
+                    } else if reached {
+                        // A fixed point to the bit: the iterations left would repeat this one.
+                        search[k] = Search::Reached;
                     }
                 }
-                (z < ground).then_some(z)
-            })
-            .collect()
+            }
+            for (k, &(_, ground)) in nodes.iter().enumerate() {
+                out.push(match search[k] {
+                    Search::Missed => None,
+                    Search::Running | Search::Reached => (z[k] < ground).then_some(z[k]),
+                });
+            }
+        }
     }
 
     fn footprint(&self, pose: &BodyPose) -> (Vector2<f64>, Vector2<f64>) {
@@ -353,6 +402,92 @@ impl ContactShape for ConvexHull {
 mod tests {
     use super::*;
 
+    /// The eight corners of a box of half extents `h` about the origin.
+    fn box_corners(h: &Vector3<f64>) -> Vec<Vector3<f64>> {
+        (0..8)
+            .map(|k| {
+                let sign = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+                Vector3::new(sign(1) * h.x, sign(2) * h.y, sign(4) * h.z)
+            })
+            .collect()
+    }
+
+    /// One node's search for the underside above it, alone: what
+    /// [`ConvexHull::pressing`] must give every node of a batch.
+    fn search_alone(
+        hull: &ConvexHull,
+        pose: &BodyPose,
+        p: Vector2<f64>,
+        ground: f64,
+    ) -> Option<f64> {
+        let r = pose.rotation.to_rotation_matrix();
+        let inverse = r.transpose();
+        let mut z = ground;
+        for _ in 0..3 {
+            let q = inverse * (Vector3::new(p.x, p.y, z) - pose.position);
+            let under = hull.underside.at(q.x, q.y)?;
+            let world = pose.position + r * Vector3::new(q.x, q.y, under);
+            z = world.z;
+            if z > ground + 0.01 {
+                return None;
+            }
+        }
+        (z < ground).then_some(z)
+    }
+
+    /// Nodes searched four at a time, stopping at a fixed point, give what each node's own
+    /// three iterations give, to the bit: under a level, a tilted and a rolled body, over
+    /// ground of uneven height, for node counts that leave a batch part-full, with nodes
+    /// off the hull and where it is well above the ground.
+    #[test]
+    fn nodes_searched_side_by_side_get_their_own_undersides() {
+        let corners: Vec<Vector3<f64>> = box_corners(&Vector3::new(0.3, 0.1, 0.05))
+            .into_iter()
+            .chain([
+                Vector3::new(0.0, 0.0, -0.08),
+                Vector3::new(0.2, 0.05, -0.07),
+            ])
+            .collect();
+        let hull = ConvexHull::from_points(&corners).expect("a hull");
+        let poses = [
+            BodyPose::at_rest(Vector3::new(0.01, 0.0, 0.045)),
+            BodyPose {
+                rotation: UnitQuaternion::from_euler_angles(0.0, 0.12, 0.0),
+                ..BodyPose::at_rest(Vector3::new(0.0, 0.02, 0.04))
+            },
+            BodyPose {
+                rotation: UnitQuaternion::from_euler_angles(0.2, -0.05, 0.3),
+                ..BodyPose::at_rest(Vector3::new(-0.02, 0.0, 0.045))
+            },
+        ];
+        for pose in &poses {
+            for count in [1, 5, 203] {
+                let points: Vec<(Vector2<f64>, f64)> = (0..count)
+                    .map(|k| {
+                        let (i, j) = (k % 29, k / 29);
+                        let p = Vector2::new(-0.4 + 0.028 * i as f64, -0.15 + 0.043 * j as f64);
+                        (p, -0.004 * ((k * 7) % 5) as f64)
+                    })
+                    .collect();
+                let mut found = Vec::new();
+                hull.pressing(pose, &points, &mut found);
+                assert_eq!(found.len(), points.len());
+                let mut pressed = 0;
+                for (&(p, ground), got) in points.iter().zip(&found) {
+                    let alone = search_alone(&hull, pose, p, ground);
+                    assert_eq!(got.map(f64::to_bits), alone.map(f64::to_bits), "at {p:?}");
+                    pressed += got.is_some() as usize;
+                }
+                if count == 203 {
+                    assert!(
+                        pressed > 20 && pressed < count,
+                        "{pressed} of {count} pressed"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn undersides_are_where_geometry_puts_them() {
         let sphere = Sphere { radius: 0.03 };
@@ -375,15 +510,7 @@ mod tests {
         let expected = 0.1 - 0.02 / pitch.cos() - x * pitch.tan();
         assert!((plate.bottom(&tilted, x, 0.0).unwrap() - expected).abs() < 1e-12);
         // The hull of the plate's corners is the plate.
-        let corners: Vec<Vector3<f64>> = (0..8)
-            .map(|k| {
-                Vector3::new(
-                    if k & 1 == 0 { -0.2 } else { 0.2 },
-                    if k & 2 == 0 { -0.05 } else { 0.05 },
-                    if k & 4 == 0 { -0.02 } else { 0.02 },
-                )
-            })
-            .collect();
+        let corners = box_corners(&plate.half_extents);
         let hull = ConvexHull::from_points(&corners).expect("a box");
         for (px, py) in [(0.1, 0.0), (-0.19, 0.04), (0.0, -0.049)] {
             let (a, b) = (hull.bottom(&tilted, px, py), plate.bottom(&tilted, px, py));
@@ -398,7 +525,9 @@ mod tests {
         let points: Vec<(Vector2<f64>, f64)> = (0..40)
             .map(|k| (Vector2::new(-0.18 + 0.009 * k as f64, 0.01), 0.0))
             .collect();
-        for ((p, ground), found) in points.iter().zip(hull.pressing(&sunk, &points)) {
+        let mut pressing = Vec::new();
+        hull.pressing(&sunk, &points, &mut pressing);
+        for ((p, ground), found) in points.iter().zip(pressing) {
             let exact = hull.bottom(&sunk, p.x, p.y).filter(|z| z < ground);
             match (found, exact) {
                 (Some(a), Some(b)) => assert!((a - b).abs() < 1e-4, "{a} vs {b} at {p:?}"),

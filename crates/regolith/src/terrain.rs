@@ -82,6 +82,18 @@ pub struct Terrain {
     grid: TerrainGrid,
     soil: SoilParams,
     nodes: Vec<NodeState>,
+    /// The buffers of [`Terrain::contact`], kept from one call to the next so that a step
+    /// allocates nothing.
+    scratch: ContactScratch,
+}
+
+/// A body's nodes in one [`Terrain::contact`]: their positions and ground heights, the
+/// body's underside over them, and where it presses.
+#[derive(Clone, Debug, Default)]
+struct ContactScratch {
+    points: Vec<(Vector2<f64>, f64)>,
+    bottoms: Vec<Option<f64>>,
+    pressed: Vec<Option<(f64, Vector3<f64>)>>,
 }
 
 impl Terrain {
@@ -99,6 +111,7 @@ impl Terrain {
             grid,
             soil,
             nodes: vec![NodeState::default(); grid.nx * grid.ny],
+            scratch: ContactScratch::default(),
         })
     }
 
@@ -126,6 +139,21 @@ impl Terrain {
         interface: &Interface,
         dt: f64,
     ) -> BodyForce {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let out = self.contact_with(shape, pose, interface, dt, &mut scratch);
+        self.scratch = scratch;
+        out
+    }
+
+    /// [`Terrain::contact`] with its buffers.
+    fn contact_with(
+        &mut self,
+        shape: &dyn ContactShape,
+        pose: &BodyPose,
+        interface: &Interface,
+        dt: f64,
+        scratch: &mut ContactScratch,
+    ) -> BodyForce {
         let (xs, ys) = self.grid.covering(shape.footprint(pose));
         if shape.lowest(pose) > 0.0 {
             // Above the undisturbed surface, the body touches no node: what it held goes.
@@ -138,17 +166,22 @@ impl Terrain {
         }
         let nx_local = xs.len();
         // The patch: nodes the body presses below their permanent depression.
-        let points: Vec<(Vector2<f64>, f64)> = ys
-            .clone()
-            .flat_map(|j| xs.clone().map(move |i| (i, j)))
-            .map(|(i, j)| {
-                let ground = self.nodes[j * self.grid.nx + i].surface_height();
-                (self.grid.node_position(i, j), ground)
-            })
-            .collect();
-        let bottoms = shape.pressing(pose, &points);
-        let mut pressed: Vec<Option<(f64, Vector3<f64>)>> = Vec::with_capacity(points.len());
-        for (k, ((c, _), bottom)) in points.iter().zip(bottoms).enumerate() {
+        let ContactScratch {
+            points,
+            bottoms,
+            pressed,
+        } = scratch;
+        points.clear();
+        for j in ys.clone() {
+            let row = &self.nodes[j * self.grid.nx..(j + 1) * self.grid.nx];
+            points.extend(
+                xs.clone()
+                    .map(|i| (self.grid.node_position(i, j), row[i].surface_height())),
+            );
+        }
+        shape.pressing(pose, points, bottoms);
+        pressed.clear();
+        for (k, ((c, _), &bottom)) in points.iter().zip(bottoms.iter()).enumerate() {
             let (i, j) = (xs.start + k % nx_local, ys.start + k / nx_local);
             let node = &mut self.nodes[j * self.grid.nx + i];
             let hit = bottom.map(|z| (-z, Vector3::new(c.x, c.y, z)));

@@ -105,10 +105,10 @@ impl World {
         let Some(mut ground) = self.regolith.take() else {
             return;
         };
-        let mut parts: Vec<(ColliderHandle, bool)> = vec![(self.robot.shell, true)];
-        parts.extend(Leg::ALL.map(|leg| (self.robot.feet[leg.index()], false)));
+        let feet = Leg::ALL.map(|leg| (self.robot.feet[leg.index()], false));
+        let parts = std::iter::once((self.robot.shell, true)).chain(feet);
         let to_world = self.ramp.rotation();
-        for (k, (collider, is_shell)) in parts.into_iter().enumerate() {
+        for (k, (collider, is_shell)) in parts.enumerate() {
             let Some((pose, body)) = self.ramp_pose(collider) else {
                 continue;
             };
