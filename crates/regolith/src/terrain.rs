@@ -87,13 +87,12 @@ pub struct Terrain {
     scratch: ContactScratch,
 }
 
-/// A body's nodes in one [`Terrain::contact`]: their positions and ground heights, the
-/// body's underside over them, and where it presses.
+/// A body's nodes in one [`Terrain::contact`]: their positions and ground heights, and the
+/// body's underside where it presses below the ground.
 #[derive(Clone, Debug, Default)]
 struct ContactScratch {
     points: Vec<(Vector2<f64>, f64)>,
     bottoms: Vec<Option<f64>>,
-    pressed: Vec<Option<(f64, Vector3<f64>)>>,
 }
 
 impl Terrain {
@@ -166,11 +165,7 @@ impl Terrain {
         }
         let nx_local = xs.len();
         // The patch: nodes the body presses below their permanent depression.
-        let ContactScratch {
-            points,
-            bottoms,
-            pressed,
-        } = scratch;
+        let ContactScratch { points, bottoms } = scratch;
         points.clear();
         for j in ys.clone() {
             let row = &self.nodes[j * self.grid.nx..(j + 1) * self.grid.nx];
@@ -180,22 +175,18 @@ impl Terrain {
             );
         }
         shape.pressing(pose, points, bottoms);
-        pressed.clear();
-        for (k, ((c, _), &bottom)) in points.iter().zip(bottoms.iter()).enumerate() {
-            let (i, j) = (xs.start + k % nx_local, ys.start + k / nx_local);
-            let node = &mut self.nodes[j * self.grid.nx + i];
-            let hit = bottom.map(|z| (-z, Vector3::new(c.x, c.y, z)));
-            if hit.is_none() {
+        for (k, bottom) in bottoms.iter().enumerate() {
+            if bottom.is_none() {
                 // Above the ground here: whatever it held is released.
-                node.release();
+                let (i, j) = (xs.start + k % nx_local, ys.start + k / nx_local);
+                self.nodes[j * self.grid.nx + i].release();
             }
-            pressed.push(hit);
         }
-        let count = pressed.iter().filter(|p| p.is_some()).count();
+        let count = bottoms.iter().filter(|p| p.is_some()).count();
         if count == 0 {
             return BodyForce::default();
         }
-        let at = |a: usize, b: usize| pressed[b * nx_local + a].is_some();
+        let at = |a: usize, b: usize| bottoms[b * nx_local + a].is_some();
         let mut edges = 0usize;
         for b in 0..ys.len() {
             for a in 0..nx_local {
@@ -221,9 +212,11 @@ impl Terrain {
         };
         for (b, j) in ys.enumerate() {
             for (a, i) in xs.clone().enumerate() {
-                let Some((sinkage, point)) = pressed[b * nx_local + a] else {
+                let k = b * nx_local + a;
+                let Some(z) = bottoms[k] else {
                     continue;
                 };
+                let (sinkage, point) = (-z, Vector3::new(points[k].0.x, points[k].0.y, z));
                 let node = &mut self.nodes[j * self.grid.nx + i];
                 let sigma = node.normal_stress(&self.soil, sinkage, width);
                 let v = pose.velocity_at(&point);
