@@ -1,8 +1,9 @@
 //! The joint actuator model on one joint in zero gravity (`sim::joint_rig`, the same code
 //! that sets the robot's joints): the armature adds to the inertia, the viscous damping
 //! sets the spin-down time constant, the Coulomb friction holds below breakaway and costs
-//! F_s + b w at a steady speed, and the motor's work is the link's kinetic energy plus the
-//! friction and damping heat.
+//! F_s + b w at a steady speed, the motor's work is the link's kinetic energy plus the
+//! friction and damping heat, and a joint limit leaves the joint free inside it and holds it
+//! at its bound.
 
 use glissade::model::JointDynamics;
 use glissade::sim::joint_rig::JointRig;
@@ -160,4 +161,47 @@ fn motor_work_is_kinetic_energy_plus_friction_and_damping_heat() {
         "energy balance off by {:.3} %",
         100.0 * relative
     );
+}
+
+#[test]
+fn a_joint_limit_is_idle_inside_and_holds_the_link_at_its_bound() {
+    // An ideal joint limited to +-0.3 rad, turned by a constant torque: free, it follows
+    // theta = tau t^2 / (2 I) (the limit's rows are inactive, and the patched engine skips
+    // them: patches/PATCHES.md, item 8) until it reaches 0.3 rad; there the limit stops it
+    // and holds it against the torque.
+    let limit = 0.3;
+    let mut joint = JointRig::with_limits(
+        1.0,
+        [0.02, 0.1, 0.02],
+        &JointDynamics::IDEAL,
+        DT,
+        SUBSTEPS,
+        [-limit, limit],
+    );
+    let tau = 0.05;
+    let inertia = joint.link_inertia();
+    let reach_s = (2.0 * limit * inertia / tau).sqrt();
+    let free_steps = (0.8 * reach_s / DT) as usize;
+    for _ in 0..free_steps {
+        joint.step(tau);
+    }
+    let t = free_steps as f64 * DT;
+    let free = 0.5 * tau / inertia * t * t;
+    let free_error = (joint.angle() - free).abs() / free;
+    eprintln!(
+        "free: {:.5} rad against {free:.5} ({:.3} %) at {t:.3} s",
+        joint.angle(),
+        100.0 * free_error
+    );
+    assert!(free_error < 0.01, "{} against {free} rad", joint.angle());
+    for _ in 0..(2.0 * reach_s / DT) as usize {
+        joint.step(tau);
+    }
+    let (held, speed) = (joint.angle(), joint.velocity());
+    eprintln!("held: {held:.5} rad (bound {limit}), {speed:.2e} rad/s");
+    assert!(
+        (held - limit).abs() < 0.01 * limit,
+        "held at {held} rad against the bound {limit}"
+    );
+    assert!(speed.abs() < 0.01, "still turning at {speed} rad/s");
 }

@@ -1561,6 +1561,7 @@ impl Multibody {
                 cfm_coeff: 0.0,
                 cfm_gain: 0.0,
                 writeback_id: WritebackId::Dof(0),
+                inactive: false,
             };
 
             j_id += 2 * ndofs;

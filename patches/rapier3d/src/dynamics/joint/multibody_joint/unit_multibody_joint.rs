@@ -33,8 +33,9 @@ pub fn unit_joint_limit_constraint(
     let rhs_wo_bias = 0.0;
 
     let dof_j_id = *j_id + dof_id + link.assembly_id;
-    jacobians.rows_mut(*j_id, ndofs * 2).fill(0.0);
-    let lhs = if min_enabled || max_enabled {
+    let active = min_enabled || max_enabled;
+    let lhs = if active {
+        jacobians.rows_mut(*j_id, ndofs * 2).fill(0.0);
         jacobians[dof_j_id] = 1.0;
         multibody.solve_augmented_mass_unit(
             dof_id + link.assembly_id,
@@ -42,10 +43,10 @@ pub fn unit_joint_limit_constraint(
         );
         jacobians[dof_j_id + ndofs] // = J^t * M^-1 J
     } else {
-        // Inside its limits the row's impulse bounds are [-0, 0]: the solver clamps its
-        // impulse to zero whatever the Jacobian, so the row is left zero instead of paying a
-        // mass-matrix solve. The row stays in place (the constraint count is fixed in
-        // advance) and changes no velocity, exactly as before.
+        // Inside its limits the row's impulse bounds are [-0, 0]: solved, its impulse would
+        // be clamped to zero whatever the Jacobian. The row stays in place (the constraint
+        // count is fixed in advance), marked inactive: its Jacobian is neither solved for
+        // (item 2) nor filled, and the solver skips it (item 8).
         0.0
     };
     let impulse_bounds = [
@@ -73,6 +74,7 @@ pub fn unit_joint_limit_constraint(
         cfm_coeff,
         cfm_gain,
         writeback_id: WritebackId::Limit(dof_id),
+        inactive: !active,
     };
 
     constraints[*insert_at] = constraint;
@@ -132,6 +134,7 @@ pub fn unit_joint_friction_constraint(
         cfm_coeff,
         cfm_gain,
         writeback_id: WritebackId::Friction(dof_id),
+        inactive: false,
     };
 
     constraints[*insert_at] = constraint;
@@ -205,6 +208,7 @@ pub fn unit_joint_motor_constraint(
         rhs: rhs_wo_bias,
         rhs_wo_bias,
         writeback_id: WritebackId::Limit(dof_id),
+        inactive: false,
     };
 
     constraints[*insert_at] = constraint;

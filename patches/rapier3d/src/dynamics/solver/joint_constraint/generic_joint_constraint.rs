@@ -30,6 +30,12 @@ pub struct GenericJointConstraint {
     pub cfm_gain: Real,
 
     pub writeback_id: WritebackId,
+
+    /// A row that can apply no impulse: a multibody joint limit that the joint has not
+    /// reached (patch item 8). Its impulse bounds are `[-0, 0]` and its Jacobian is left
+    /// unfilled; the solver skips it, where solving it would clamp its impulse to zero and
+    /// add zeros to the velocities.
+    pub inactive: bool,
 }
 
 impl Default for GenericJointConstraint {
@@ -58,6 +64,7 @@ impl GenericJointConstraint {
             cfm_coeff: Real::MAX,
             cfm_gain: Real::MAX,
             writeback_id: WritebackId::Dof(0),
+            inactive: false,
         }
     }
 
@@ -277,6 +284,9 @@ impl GenericJointConstraint {
         solver_vels: &mut SolverBodies,
         generic_solver_vels: &mut DVector,
     ) {
+        if self.inactive {
+            return;
+        }
         let jacobians = jacobians.as_slice();
 
         let solver_vel1 = self.solver_vel1(solver_vels, generic_solver_vels);
