@@ -231,6 +231,8 @@ pub struct Multibody {
     unit_solutions: DMatrix<Real>,
     /// Which columns of `unit_solutions` hold the current factorisation's solution.
     unit_solution_ready: Vec<bool>,
+    /// The DoFs whose columns `unit_solutions` holds (kept to solve them without allocating).
+    unit_solution_dofs: Vec<usize>,
 
     ndofs: usize,
     pub(crate) root_is_dynamic: bool,
@@ -289,6 +291,7 @@ impl Multibody {
             energy_guard: EnergyGuardScratch::empty(),
             unit_solutions: DMatrix::zeros(0, 0),
             unit_solution_ready: Vec::new(),
+            unit_solution_dofs: Vec::new(),
             augmented_mass_indices: IndexSequence::new(),
             ndofs: 0,
             solver_id: 0,
@@ -957,7 +960,8 @@ impl Multibody {
                 parent_to_world = parent_link.local_to_world;
 
                 let (link_j, parent_j) = self.body_jacobians.index_mut_const(i, parent_id);
-                link_j.copy_from(parent_j);
+                // One slice copy (patch item 10): both are 6 x ndofs, column-major.
+                link_j.as_mut_slice().copy_from_slice(parent_j.as_slice());
 
                 {
                     let mut link_j_v = link_j.fixed_rows_mut::<DIM>(0);
@@ -975,7 +979,7 @@ impl Multibody {
                     );
                 }
             } else {
-                self.body_jacobians[i].fill(0.0);
+                self.body_jacobians[i].as_mut_slice().fill(0.0);
                 parent_to_world = Pose::IDENTITY;
             }
 
@@ -1391,15 +1395,16 @@ impl Multibody {
             // Kinematic DoFs: the factored block is smaller; the rows solve for themselves.
             return;
         }
+        // Solved together, four to a row of lanes, each to the bit of its own solve (item 9).
+        self.unit_solution_dofs.clear();
         for dof in 0..n {
             if self.frictions.get(dof).is_some_and(|f| *f > 0.0) {
-                let mut column = self.unit_solutions.column_mut(dof);
-                column.fill(0.0);
-                column[dof] = 1.0;
-                self.inv_augmented_mass.solve_mut(&mut column);
+                self.unit_solution_dofs.push(dof);
                 self.unit_solution_ready[dof] = true;
             }
         }
+        self.inv_augmented_mass
+            .solve_unit_columns(&self.unit_solution_dofs, &mut self.unit_solutions);
     }
 
     /// Writes `M⁻¹ e_dof` into `out` (length `ndofs`): the column solved when the matrix was
@@ -1411,7 +1416,9 @@ impl Multibody {
         out: &mut na::DVectorViewMut<'_, Real>,
     ) {
         if self.unit_solution_ready.get(dof).copied().unwrap_or(false) {
-            out.copy_from(&self.unit_solutions.column(dof));
+            // One slice copy (patch item 10) of the kept column.
+            out.as_mut_slice()
+                .copy_from_slice(self.unit_solutions.column(dof).as_slice());
         } else {
             out.fill(0.0);
             out[dof] = 1.0;
@@ -1529,7 +1536,7 @@ impl Multibody {
             let q2 = self.links[c.link2].joint().coords()[c.axis2];
 
             // Jacobian J = e_{g2} − coeff·e_{g1}, then WJ = M⁻¹ J.
-            jacobians.rows_mut(j_id, ndofs * 2).fill(0.0);
+            jacobians.as_mut_slice()[j_id..j_id + ndofs * 2].fill(0.0);
             jacobians[j_id + g2] += 1.0;
             jacobians[j_id + g1] -= c.coeff;
             for k in 0..ndofs {
@@ -1971,10 +1978,10 @@ impl Multibody {
         let mut out_j = jacobians.rows_mut(*j_id, self.ndofs);
         self.body_jacobians[link.internal_id].tr_mul_to(force.as_vector(), &mut out_j);
 
-        // TODO: Optimize with a copy_nonoverlapping?
-        for i in 0..self.ndofs {
-            jacobians[wj_id + i] = jacobians[*j_id + i];
-        }
+        // One copy of the row's entries (patch item 10), where the stock loop indexed each.
+        jacobians
+            .as_mut_slice()
+            .copy_within(*j_id..*j_id + self.ndofs, wj_id);
 
         {
             let mut out_invm_j = jacobians.rows_mut(wj_id, self.ndofs);
@@ -2044,10 +2051,10 @@ impl Multibody {
             }
         }
 
-        // TODO: Optimize with a copy_nonoverlapping?
-        for i in 0..self.ndofs {
-            jacobians[wj_id + i] = jacobians[*j_id + i];
-        }
+        // One copy of the row's entries (patch item 10), where the stock loop indexed each.
+        jacobians
+            .as_mut_slice()
+            .copy_within(*j_id..*j_id + self.ndofs, wj_id);
 
         {
             let mut out_invm_j = jacobians.rows_mut(wj_id, self.ndofs);

@@ -35,7 +35,7 @@ pub fn unit_joint_limit_constraint(
     let dof_j_id = *j_id + dof_id + link.assembly_id;
     let active = min_enabled || max_enabled;
     let lhs = if active {
-        jacobians.rows_mut(*j_id, ndofs * 2).fill(0.0);
+        jacobians.as_mut_slice()[*j_id..*j_id + ndofs * 2].fill(0.0);
         jacobians[dof_j_id] = 1.0;
         multibody.solve_augmented_mass_unit(
             dof_id + link.assembly_id,
@@ -105,7 +105,7 @@ pub fn unit_joint_friction_constraint(
     let cfm_coeff = softness.cfm_coeff(params.dt);
 
     let dof_j_id = *j_id + dof_id + link.assembly_id;
-    jacobians.rows_mut(*j_id, ndofs * 2).fill(0.0);
+    jacobians.as_mut_slice()[*j_id..*j_id + ndofs * 2].fill(0.0);
     jacobians[dof_j_id] = 1.0;
     multibody.solve_augmented_mass_unit(
         dof_id + link.assembly_id,
@@ -163,7 +163,7 @@ pub fn unit_joint_motor_constraint(
     let motor_params = motor.motor_params(params.dt);
 
     let dof_j_id = *j_id + dof_id + link.assembly_id;
-    jacobians.rows_mut(*j_id, ndofs * 2).fill(0.0);
+    jacobians.as_mut_slice()[*j_id..*j_id + ndofs * 2].fill(0.0);
     jacobians[dof_j_id] = 1.0;
     jacobians[dof_j_id + ndofs] = 1.0;
     multibody

@@ -105,7 +105,7 @@ impl VelocitySolver {
             &mut self.generic_solver_vels,
         ] {
             if buffer.len() == generic_len {
-                buffer.fill(0.0);
+                buffer.as_mut_slice().fill(0.0);
             } else {
                 *buffer = DVector::zeros(generic_len);
             }

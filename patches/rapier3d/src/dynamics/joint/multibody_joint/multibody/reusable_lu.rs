@@ -28,7 +28,16 @@ impl ReusableLu {
         if self.lu.shape() != (dim, dim) {
             self.lu = DMatrix::zeros(dim, dim);
         }
-        self.lu.copy_from(&matrix.view((0, 0), (dim, dim)));
+        // Column by column as slices (patch item 10), where `copy_from` copied entry by entry.
+        let rows = matrix.nrows();
+        for (j, column) in self
+            .lu
+            .as_mut_slice()
+            .chunks_exact_mut(dim.max(1))
+            .enumerate()
+        {
+            column.copy_from_slice(&matrix.as_slice()[j * rows..j * rows + dim]);
+        }
         self.swaps.clear();
 
         // nalgebra's `LU::new`, step for step.
@@ -47,6 +56,90 @@ impl ReusableLu {
                 na::linalg::gauss_step_swap(&mut self.lu, diag, i, piv);
             } else {
                 na::linalg::gauss_step(&mut self.lu, diag, i);
+            }
+        }
+    }
+
+    /// Writes `A⁻¹ e_dof` into column `dof` of `out` for every DoF in `dofs`: for each, the
+    /// very numbers `solve_mut` gives for the unit vector (patch item 9).
+    ///
+    /// The unit vectors are solved four at a time, one per lane of a row of four: every lane
+    /// goes through nalgebra's operations in nalgebra's order (the row swaps, then the unit
+    /// lower triangle, whose `x[i] / 1` is `x[i]`, then the upper triangle with its
+    /// divisions), and the `axpy(-c, x, 1)` of each column update, `(-c · x) · 1 + 1 · y`,
+    /// is `y - c · x` to the bit, so each lane's result is its own solve's (with finite
+    /// factors: the lower triangle's columns above the lanes' first unit entry, which
+    /// change no bit of finite numbers, are skipped). The rows of four
+    /// are what the compiler packs into one instruction per operation, where a single
+    /// column's updates, a few entries long, stay scalar. A zero pivot of the upper triangle
+    /// stops every lane where nalgebra stops each solve (the pivot is the matrix's, not the
+    /// right-hand side's): the same garbage.
+    pub fn solve_unit_columns(&self, dofs: &[usize], out: &mut DMatrix<Real>) {
+        const LANES: usize = 4;
+        /// Largest dimension solved in a stack buffer; larger ones solve column by column.
+        const STACK_DIM: usize = 64;
+        let n = self.lu.nrows();
+        assert!(
+            out.nrows() == n && dofs.iter().all(|&d| d < n && d < out.ncols()),
+            "unit solve dimension mismatch."
+        );
+        if n > STACK_DIM {
+            for &dof in dofs {
+                let mut column = out.column_mut(dof);
+                column.fill(0.0);
+                column[dof] = 1.0;
+                self.solve_mut(&mut column);
+            }
+            return;
+        }
+        let lu = self.lu.as_slice();
+        let mut buffer = [[0.0 as Real; LANES]; STACK_DIM];
+        let rows = &mut buffer[..n];
+        for group in dofs.chunks(LANES) {
+            rows.fill([0.0; LANES]);
+            for (lane, &dof) in group.iter().enumerate() {
+                rows[dof][lane] = 1.0;
+            }
+            for &(i, piv) in &self.swaps {
+                rows.swap(i, piv);
+            }
+            // Above the first unit entry every lane holds +0, so the lower triangle's first
+            // columns would subtract +0 times their entries (a signed zero) from the +0s and
+            // ones below: no bit changes while the factors are finite. They are skipped.
+            let first = rows
+                .iter()
+                .position(|row| row.iter().any(|&x| x != 0.0))
+                .unwrap_or(n);
+            for i in first..n.saturating_sub(1) {
+                let coeff = rows[i];
+                let below = &lu[i * n + i + 1..(i + 1) * n];
+                for (row, &l) in rows[i + 1..].iter_mut().zip(below) {
+                    for lane in 0..LANES {
+                        row[lane] -= coeff[lane] * l;
+                    }
+                }
+            }
+            for i in (0..n).rev() {
+                let diag = lu[i * n + i];
+                if diag == 0.0 {
+                    break;
+                }
+                for lane in 0..LANES {
+                    rows[i][lane] /= diag;
+                }
+                let coeff = rows[i];
+                let above = &lu[i * n..i * n + i];
+                for (row, &u) in rows[..i].iter_mut().zip(above) {
+                    for lane in 0..LANES {
+                        row[lane] -= coeff[lane] * u;
+                    }
+                }
+            }
+            for (lane, &dof) in group.iter().enumerate() {
+                let mut column = out.column_mut(dof);
+                for (x, row) in column.iter_mut().zip(rows.iter()) {
+                    *x = row[lane];
+                }
             }
         }
     }
@@ -131,6 +224,7 @@ mod test {
             }
         }
         // A second factorisation of the same size reuses both buffers.
+        same_unit_columns_as_solves_to_the_bit();
         let a = scrambled(18, 7);
         lu.factor_leading_block(&a, 18);
         let (storage, swaps) = (lu.packed_factors().as_ptr(), lu.swaps.as_ptr());
@@ -138,5 +232,42 @@ mod test {
         lu.factor_leading_block(&scrambled(18, 8), 18);
         assert_eq!(storage, lu.packed_factors().as_ptr());
         assert_eq!(swaps, lu.swaps.as_ptr());
+    }
+
+    /// `solve_unit_columns` against `solve_mut` of each unit vector, bit for bit: groups of
+    /// four and a part group, row swaps, a zero pivot (garbage, but nalgebra's garbage), and
+    /// a system above the stack buffer.
+    fn same_unit_columns_as_solves_to_the_bit() {
+        let mut lu = ReusableLu::default();
+        for (n, seed, dofs) in [
+            (18, 11, vec![6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]),
+            (18, 12, vec![0, 5, 17]),
+            (9, 13, (0..9).collect()),
+            (70, 14, vec![1, 40, 69]),
+        ] {
+            for zero_column in [None, Some(n / 2)] {
+                let mut a = scrambled(n, seed);
+                if let Some(c) = zero_column {
+                    a.column_mut(c).fill(0.0);
+                }
+                lu.factor_leading_block(&a, n);
+                let mut batched = DMatrix::from_element(n, n, 5.0);
+                lu.solve_unit_columns(&dofs, &mut batched);
+                for &dof in &dofs {
+                    let mut single = DMatrix::zeros(n, 1);
+                    single[dof] = 1.0;
+                    lu.solve_mut(&mut single);
+                    assert_eq!(
+                        bits(&DMatrix::from_column_slice(
+                            n,
+                            1,
+                            batched.column(dof).as_slice()
+                        )),
+                        bits(&single),
+                        "n {n}, dof {dof}, zero column {zero_column:?}"
+                    );
+                }
+            }
+        }
     }
 }
