@@ -35,18 +35,24 @@ settle=2000
 per_step() {
     local name="$1" pattern="$2"
     shift 2
-    valgrind --tool=callgrind --callgrind-out-file="$scratch/$name.out" \
-        --toggle-collect="$pattern" "$@" >"$scratch/$name.log" 2>&1
+    if ! valgrind --tool=callgrind --callgrind-out-file="$scratch/$name.out" \
+        --toggle-collect="$pattern" "$@" >"$scratch/$name.log" 2>&1; then
+        # A count from a run that died (say, an instruction valgrind cannot decode) is no
+        # count: say so rather than divide what was collected before it died.
+        echo "count.sh: the $name run failed under callgrind; its log ends:" >&2
+        tail -n 15 "$scratch/$name.log" >&2
+        return 1
+    fi
     local total
     total="$(sed -n 's/^==[0-9]*== Collected : //p' "$scratch/$name.log")"
     echo $(( total / (settle + steps) ))
 }
 
-mujoco="$(per_step mujoco 'mj_step' "$python" "$here/step.py" --actuator-pd --steps "$steps")"
+mujoco="$(per_step mujoco 'mj_step' "$python" "$here/step.py" --actuator-pd --steps "$steps")" || exit 1
 echo "mujoco (mj_step)                 : $mujoco instructions per step"
 for substeps in 1 2 4; do
     glissade="$(per_step "glissade_$substeps" '*standing_steps::physics_step*' \
-        target/release/examples/standing_steps "$substeps" "$steps")"
+        target/release/examples/standing_steps "$substeps" "$steps")" || exit 1
     python3 -c 'import sys; g, m, s = map(int, sys.argv[1:]); print(f"glissade {s} substeps (World::step): {g} instructions per step, {g / m:.2f} x MuJoCo")' \
         "$glissade" "$mujoco" "$substeps"
 done
