@@ -170,14 +170,7 @@ fn a_joint_limit_is_idle_inside_and_holds_the_link_at_its_bound() {
     // them: patches/PATCHES.md, item 8) until it reaches 0.3 rad; there the limit stops it
     // and holds it against the torque.
     let limit = 0.3;
-    let mut joint = JointRig::with_limits(
-        1.0,
-        [0.02, 0.1, 0.02],
-        &JointDynamics::IDEAL,
-        DT,
-        SUBSTEPS,
-        [-limit, limit],
-    );
+    let mut joint = rig(JointDynamics::IDEAL).limited([-limit, limit]);
     let tau = 0.05;
     let inertia = joint.link_inertia();
     let reach_s = (2.0 * limit * inertia / tau).sqrt();

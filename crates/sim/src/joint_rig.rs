@@ -26,30 +26,6 @@ impl JointRig {
         dt: f64,
         substeps: usize,
     ) -> Self {
-        Self::build(mass, half, actuator, dt, substeps, None)
-    }
-
-    /// [`Self::new`] with the joint's angle limited to `[limits[0], limits[1]]` (rad), as the
-    /// robot's joints are (rapier's multibody joint limits).
-    pub fn with_limits(
-        mass: f64,
-        half: [f64; 3],
-        actuator: &JointDynamics,
-        dt: f64,
-        substeps: usize,
-        limits: [f64; 2],
-    ) -> Self {
-        Self::build(mass, half, actuator, dt, substeps, Some(limits))
-    }
-
-    fn build(
-        mass: f64,
-        half: [f64; 3],
-        actuator: &JointDynamics,
-        dt: f64,
-        substeps: usize,
-        limits: Option<[f64; 2]>,
-    ) -> Self {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::ZERO;
         physics.integration_parameters.dt = dt as Real;
@@ -65,13 +41,9 @@ impl JointRig {
         physics
             .colliders
             .insert_with_parent(collider, link, &mut physics.bodies);
-        let mut revolute = RevoluteJointBuilder::new(Vector::X);
-        if let Some([low, high]) = limits {
-            revolute = revolute.limits([low as Real, high as Real]);
-        }
         let joint = physics
             .multibody_joints
-            .insert(base, link, revolute, true)
+            .insert(base, link, RevoluteJointBuilder::new(Vector::X), true)
             .expect("a fixed base and one dynamic link form a multibody");
         if let Some((mb, link_id)) = physics.multibody_joints.get_mut(joint) {
             mb.damping_mut().fill(0.0);
@@ -87,6 +59,19 @@ impl JointRig {
             link_inertia,
             dt,
         }
+    }
+
+    /// The joint's angle limited to `[limits[0], limits[1]]` (rad), as the robot's joints
+    /// are (rapier's multibody joint limits).
+    pub fn limited(mut self, limits: [f64; 2]) -> Self {
+        if let Some((mb, link_id)) = self.physics.multibody_joints.get_mut(self.joint)
+            && let Some(link) = mb.link_mut(link_id)
+        {
+            link.joint
+                .data
+                .set_limits(JointAxis::AngX, [limits[0] as Real, limits[1] as Real]);
+        }
+        self
     }
 
     /// The link's own moment of inertia about the joint axis, kg m^2.

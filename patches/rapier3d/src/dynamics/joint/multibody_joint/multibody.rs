@@ -231,8 +231,6 @@ pub struct Multibody {
     unit_solutions: DMatrix<Real>,
     /// Which columns of `unit_solutions` hold the current factorisation's solution.
     unit_solution_ready: Vec<bool>,
-    /// The DoFs whose columns `unit_solutions` holds (kept to solve them without allocating).
-    unit_solution_dofs: Vec<usize>,
 
     ndofs: usize,
     pub(crate) root_is_dynamic: bool,
@@ -291,7 +289,6 @@ impl Multibody {
             energy_guard: EnergyGuardScratch::empty(),
             unit_solutions: DMatrix::zeros(0, 0),
             unit_solution_ready: Vec::new(),
-            unit_solution_dofs: Vec::new(),
             augmented_mass_indices: IndexSequence::new(),
             ndofs: 0,
             solver_id: 0,
@@ -1395,16 +1392,12 @@ impl Multibody {
             // Kinematic DoFs: the factored block is smaller; the rows solve for themselves.
             return;
         }
-        // Solved together, four to a row of lanes, each to the bit of its own solve (item 9).
-        self.unit_solution_dofs.clear();
         for dof in 0..n {
-            if self.frictions.get(dof).is_some_and(|f| *f > 0.0) {
-                self.unit_solution_dofs.push(dof);
-                self.unit_solution_ready[dof] = true;
-            }
+            self.unit_solution_ready[dof] = self.frictions.get(dof).is_some_and(|f| *f > 0.0);
         }
+        // Solved together, four to a row of lanes, each to the bit of its own solve (item 9).
         self.inv_augmented_mass
-            .solve_unit_columns(&self.unit_solution_dofs, &mut self.unit_solutions);
+            .solve_unit_columns(&self.unit_solution_ready, &mut self.unit_solutions);
     }
 
     /// Writes `M⁻¹ e_dof` into `out` (length `ndofs`): the column solved when the matrix was

@@ -60,8 +60,8 @@ impl ReusableLu {
         }
     }
 
-    /// Writes `A⁻¹ e_dof` into column `dof` of `out` for every DoF in `dofs`: for each, the
-    /// very numbers `solve_mut` gives for the unit vector (patch item 9).
+    /// Writes `A⁻¹ e_dof` into column `dof` of `out` for every DoF with `wanted[dof]`: for
+    /// each, the very numbers `solve_mut` gives for the unit vector (patch item 9).
     ///
     /// The unit vectors are solved four at a time, one per lane of a row of four: every lane
     /// goes through nalgebra's operations in nalgebra's order (the row swaps, then the unit
@@ -74,17 +74,18 @@ impl ReusableLu {
     /// column's updates, a few entries long, stay scalar. A zero pivot of the upper triangle
     /// stops every lane where nalgebra stops each solve (the pivot is the matrix's, not the
     /// right-hand side's): the same garbage.
-    pub fn solve_unit_columns(&self, dofs: &[usize], out: &mut DMatrix<Real>) {
+    pub fn solve_unit_columns(&self, wanted: &[bool], out: &mut DMatrix<Real>) {
         const LANES: usize = 4;
         /// Largest dimension solved in a stack buffer; larger ones solve column by column.
         const STACK_DIM: usize = 64;
         let n = self.lu.nrows();
         assert!(
-            out.nrows() == n && dofs.iter().all(|&d| d < n && d < out.ncols()),
+            out.nrows() == n && wanted.len() <= n.min(out.ncols()),
             "unit solve dimension mismatch."
         );
+        let mut dofs = (0..wanted.len()).filter(|&dof| wanted[dof]);
         if n > STACK_DIM {
-            for &dof in dofs {
+            for dof in dofs {
                 let mut column = out.column_mut(dof);
                 column.fill(0.0);
                 column[dof] = 1.0;
@@ -95,7 +96,19 @@ impl ReusableLu {
         let lu = self.lu.as_slice();
         let mut buffer = [[0.0 as Real; LANES]; STACK_DIM];
         let rows = &mut buffer[..n];
-        for group in dofs.chunks(LANES) {
+        loop {
+            // The next (up to) four wanted DoFs, without a list of them.
+            // (The lanes come first in the zip, so that no fifth DoF is drawn and lost.)
+            let mut group = [0usize; LANES];
+            let len = group
+                .iter_mut()
+                .zip(dofs.by_ref())
+                .map(|(lane, dof)| *lane = dof)
+                .count();
+            if len == 0 {
+                return;
+            }
+            let group = &group[..len];
             rows.fill([0.0; LANES]);
             for (lane, &dof) in group.iter().enumerate() {
                 rows[dof][lane] = 1.0;
@@ -252,7 +265,8 @@ mod test {
                 }
                 lu.factor_leading_block(&a, n);
                 let mut batched = DMatrix::from_element(n, n, 5.0);
-                lu.solve_unit_columns(&dofs, &mut batched);
+                let wanted: Vec<bool> = (0..n).map(|d| dofs.contains(&d)).collect();
+                lu.solve_unit_columns(&wanted, &mut batched);
                 for &dof in &dofs {
                     let mut single = DMatrix::zeros(n, 1);
                     single[dof] = 1.0;
