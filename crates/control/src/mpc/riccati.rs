@@ -93,8 +93,49 @@ impl Dynamics {
     }
 
     /// `A^T m A` for a symmetric `m`.
+    #[cfg(test)]
     fn sandwich(&self, m: &Square) -> Square {
         self.right_transition(&self.right_transition(m).transpose())
+    }
+
+    /// The next cost-to-go, `q + A^T p A - reduction` (`q` diagonal, given by `weights`),
+    /// written into `p`. The same operations in the same order as `q + sandwich(p) -
+    /// reduction` (a `right_transition`, a transpose, a second `right_transition`, then the
+    /// two sums, every product's terms summed from the first as nalgebra's `gemv` sums
+    /// them), without the four 12 x 12 temporaries: the result is the same to the bit.
+    fn next_cost_to_go(&self, weights: &State, p: &mut Square, reduction: &Square) {
+        let ar = &self.attitude_rate;
+        let dt = self.dt;
+        // T = p A: A adds the attitude columns, times `attitude_rate`, to the angular
+        // velocity's and the position columns, times dt, to the velocity's.
+        let mut t = *p;
+        for j in 0..3 {
+            for i in 0..STATE_DIM {
+                let carried =
+                    p[(i, 0)] * ar[(0, j)] + p[(i, 1)] * ar[(1, j)] + p[(i, 2)] * ar[(2, j)];
+                t[(i, 6 + j)] = p[(i, 6 + j)] + carried;
+                t[(i, 9 + j)] = p[(i, 9 + j)] + p[(i, 3 + j)] * dt;
+            }
+        }
+        // U = T^T A, entry by entry from T (`U[i][j]` reads `T^T[i][k] = T[k][i]`), then
+        // p = (q + U) - reduction.
+        for j in 0..STATE_DIM {
+            for i in 0..STATE_DIM {
+                let u = match j {
+                    6..=8 => {
+                        let c = j - 6;
+                        t[(j, i)]
+                            + (t[(0, i)] * ar[(0, c)]
+                                + t[(1, i)] * ar[(1, c)]
+                                + t[(2, i)] * ar[(2, c)])
+                    }
+                    9..=11 => t[(j, i)] + t[(j - 6, i)] * dt,
+                    _ => t[(j, i)],
+                };
+                let q = if i == j { weights[i] } else { 0.0 };
+                p[(i, j)] = (q + u) - reduction[(i, j)];
+            }
+        }
     }
 
     /// `B_k u`.
@@ -135,14 +176,16 @@ macro_rules! by_size {
     };
 }
 
-/// Factors step `k` (of `M` planned entries) into `stage`; returns `Y^T Y`.
+/// Factors step `k` (of `M` planned entries) into `stage` and writes `Y^T Y` into
+/// `reduction`.
 fn factor_step<const M: usize>(
     stage: &mut Stage,
     dynamics: &Dynamics,
     k: usize,
     cost_to_go: &Square,
     block: &Square,
-) -> Result<Square, NotPositiveDefinite> {
+    reduction: &mut Square,
+) -> Result<(), NotPositiveDefinite> {
     let index = &dynamics.slots[k].index;
     let reach = &dynamics.reach[k];
     let beta = SMatrix::<f64, 6, M>::from_fn(|r, j| reach[(r, index[j])]);
@@ -160,7 +203,51 @@ fn factor_step<const M: usize>(
         .gain
         .fixed_view_mut::<M, STATE_DIM>(0, 0)
         .copy_from(&gain);
-    Ok(gain.tr_mul(&gain))
+    // `Y^T Y`, whose entry (i, j) nalgebra's `tr_mul` forms as the dot product of columns i
+    // and j: the same products summed alike either way round, so the upper triangle is
+    // formed and mirrored, to the bit.
+    let columns = gain.as_slice();
+    let column = |c: usize| -> &[f64; M] {
+        columns[c * M..(c + 1) * M]
+            .try_into()
+            .expect("a column of M entries")
+    };
+    for j in 0..STATE_DIM {
+        let right = column(j);
+        for i in 0..=j {
+            let entry = nalgebra_dot(column(i), right);
+            reduction[(i, j)] = entry;
+            reduction[(j, i)] = entry;
+        }
+    }
+    Ok(())
+}
+
+/// nalgebra's `dot` of two vectors of `M` entries, in its order: for three entries the
+/// three products summed, otherwise eight accumulators over each block of eight, paired (0
+/// with 4, 1 with 5, ...) into the sum, then the rest one by one. The same bits as
+/// `a.dot(&b)` on nalgebra vectors of `M` rows.
+fn nalgebra_dot<const M: usize>(a: &[f64; M], b: &[f64; M]) -> f64 {
+    if M == 3 {
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    }
+    let mut sum = 0.0;
+    let mut i = 0;
+    while M - i >= 8 {
+        let mut acc = [0.0; 8];
+        for (k, acc) in acc.iter_mut().enumerate() {
+            *acc += a[i + k] * b[i + k];
+        }
+        sum += acc[0] + acc[4];
+        sum += acc[1] + acc[5];
+        sum += acc[2] + acc[6];
+        sum += acc[3] + acc[7];
+        i += 8;
+    }
+    for k in i..M {
+        sum += a[k] * b[k];
+    }
+    sum
 }
 
 /// The backward pass at a step of `M` planned entries: `y = L^-1 v` (in `y`'s leading
@@ -222,8 +309,8 @@ impl Riccati {
         force_weights: &[Square],
     ) -> Result<(), NotPositiveDefinite> {
         let n = force_weights.len();
-        let q = Square::from_diagonal(state_weights);
-        let mut cost_to_go = q;
+        let mut cost_to_go = Square::from_diagonal(state_weights);
+        let mut reduction = Square::zeros();
         self.stages.resize(
             n,
             Stage {
@@ -234,16 +321,23 @@ impl Riccati {
         for k in (0..n).rev() {
             let size = dynamics.slots[k].size;
             let stage = &mut self.stages[k];
-            let reduction = if size == 0 {
-                Square::zeros()
+            if size == 0 {
+                reduction.fill(0.0);
             } else {
                 by_size!(
                     size,
-                    factor_step(stage, dynamics, k, &cost_to_go, &force_weights[k])
-                )?
-            };
+                    factor_step(
+                        stage,
+                        dynamics,
+                        k,
+                        &cost_to_go,
+                        &force_weights[k],
+                        &mut reduction
+                    )
+                )?;
+            }
             if k > 0 {
-                cost_to_go = q + dynamics.sandwich(&cost_to_go) - reduction;
+                dynamics.next_cost_to_go(state_weights, &mut cost_to_go, &reduction);
             }
         }
         Ok(())
@@ -296,6 +390,29 @@ mod tests {
     use nalgebra::{DMatrix, DVector};
 
     #[test]
+    fn the_dot_product_is_nalgebras_to_the_bit() {
+        fn check<const M: usize>() {
+            for seed in 0..50 {
+                let a = SVector::<f64, M>::from_fn(|i, _| {
+                    ((i * 13 + seed * 7) as f64 * 0.731).sin() * 1e3
+                });
+                let b = SVector::<f64, M>::from_fn(|i, _| {
+                    ((i * 5 + seed * 11) as f64 * 0.417).cos() * 1e-2
+                });
+                let ours = nalgebra_dot::<M>(
+                    a.as_slice().try_into().unwrap(),
+                    b.as_slice().try_into().unwrap(),
+                );
+                assert_eq!(ours.to_bits(), a.dot(&b).to_bits(), "M = {M}, seed {seed}");
+            }
+        }
+        check::<3>();
+        check::<6>();
+        check::<9>();
+        check::<12>();
+    }
+
+    #[test]
     fn the_recursion_solves_the_dense_newton_system() {
         let n = 5;
         let dt = 0.02;
@@ -339,6 +456,20 @@ mod tests {
         let m = Square::from_fn(|i, j| ((i * 3 + j * 5) % 11) as f64);
         let m = m + m.transpose();
         assert!((dynamics.sandwich(&m) - transition.transpose() * m * transition).amax() < 1e-12);
+        // The in-place update is the composed expression to the bit.
+        let weights_q = State::from_fn(|i, _| 0.5 + i as f64);
+        let reduction = Square::from_fn(|i, j| ((i + j) as f64 * 0.37).sin());
+        let before = Square::from_fn(|i, j| ((i * 7 + j * 3) as f64 * 0.61).cos());
+        let before = before + before.transpose();
+        let mut p = before;
+        dynamics.next_cost_to_go(&weights_q, &mut p, &reduction);
+        let composed = Square::from_diagonal(&weights_q) + dynamics.sandwich(&before) - reduction;
+        assert!(
+            p.iter()
+                .zip(composed.iter())
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{p} vs {composed}"
+        );
         let weights = State::from_fn(|i, _| 1.0 + i as f64);
         // A swing foot's entries are no unknowns: in the dense system below they decouple
         // (zero columns of B, identity weight, zero linear term) and so come out zero.
