@@ -140,10 +140,10 @@ fn a_lifted_front_foot_follows_the_generator() {
 }
 
 /// Heading error after `seconds` of the sliding gait on a 15 degree ramp (where the belly
-/// holds, tan 15 < mu_d: only the front legs move the robot) from a start yawed 25 degrees
+/// holds, tan 15 < mu_d: only the front legs move the robot) from a start yawed `yaw_deg`
 /// off the fall line, with the steering gain `gain`: the angle between the trunk's
 /// forward axis and the fall line, degrees.
-fn heading_after(gain: f64, seconds: f64) -> f64 {
+fn heading_after(gain: f64, seconds: f64, yaw_deg: f64) -> f64 {
     use glissade::model::StartState;
     use nalgebra::{UnitQuaternion, Vector3};
     let model = RobotModel::aliengo().expect("model");
@@ -161,7 +161,7 @@ fn heading_after(gain: f64, seconds: f64) -> f64 {
     let mut slide = glissade::control::slide::SlideController::new(&model, params).expect("slider");
     let mut start = StartState::on_ramp(0.0, model.shell_depth_below_trunk(), slide.start_joints());
     start.base_orientation =
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 25f64.to_radians());
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_deg.to_radians());
     let mut world = World::new(&model, &scenario, &start).expect("world");
     for _ in 0..(seconds * 1000.0) as usize {
         let obs = world.observe();
@@ -176,17 +176,28 @@ fn heading_after(gain: f64, seconds: f64) -> f64 {
 
 #[test]
 fn the_steered_slider_turns_to_the_fall_line_faster_than_the_unsteered_one() {
-    // The fall line attracts even the unsteered slider at this speed (its dragging front
-    // feet act as a keel): 25 -> 14.6 degrees in 3 s. Steering halves the error again.
-    let steered = heading_after(1.0, 3.0);
-    let free = heading_after(0.0, 3.0);
-    println!("heading error after 3 s: steered {steered:.1} deg, unsteered {free:.1} deg");
+    // The fall line attracts even the unsteered slider (its dragging front feet act as a
+    // keel): from starts 20 to 30 degrees off it, either side, 7.6 degrees on average after
+    // 5 s; steering more than halves that (3.0). One start alone is a single trajectory of
+    // a stick-slip gait, whose heading after a few seconds moves by degrees with any change
+    // of the engine's rounding; the six starts' mean does not.
+    let starts = [20.0, -20.0, 25.0, -25.0, 30.0, -30.0];
+    let mean = |gain: f64| {
+        let errors: Vec<f64> = starts
+            .iter()
+            .map(|&yaw| heading_after(gain, 5.0, yaw))
+            .collect();
+        println!("gain {gain}: heading errors after 5 s {errors:.1?} deg");
+        errors.iter().sum::<f64>() / errors.len() as f64
+    };
+    let steered = mean(1.0);
+    let free = mean(0.0);
     assert!(
-        steered < 10.0,
-        "steered: {steered:.1} degrees off the fall line"
+        steered < 5.0,
+        "steered: {steered:.1} degrees off the fall line on average"
     );
     assert!(
         steered < 0.6 * free,
-        "steered {steered:.1} vs unsteered {free:.1} degrees"
+        "steered {steered:.1} vs unsteered {free:.1} degrees on average"
     );
 }
