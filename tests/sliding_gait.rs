@@ -177,10 +177,11 @@ fn heading_after(gain: f64, seconds: f64, yaw_deg: f64) -> f64 {
 #[test]
 fn the_steered_slider_turns_to_the_fall_line_faster_than_the_unsteered_one() {
     // The fall line attracts even the unsteered slider (its dragging front feet act as a
-    // keel): from starts 20 to 30 degrees off it, either side, 7.6 degrees on average after
-    // 5 s; steering more than halves that (3.0). One start alone is a single trajectory of
-    // a stick-slip gait, whose heading after a few seconds moves by degrees with any change
-    // of the engine's rounding; the six starts' mean does not.
+    // keel): from starts 20 to 30 degrees off it, either side, 8.4 degrees on average after
+    // 5 s; steering cuts that to 1.8. One start alone is a single trajectory of a stick-slip
+    // gait, whose heading after a few seconds moves by degrees with any change of the
+    // engine's rounding (the feet folded into the calves took the 25 degree start from 7.0
+    // to 10.5 degrees after 3 s); the six starts' mean does not.
     let starts = [20.0, -20.0, 25.0, -25.0, 30.0, -30.0];
     let mean = |gain: f64| {
         let errors: Vec<f64> = starts

@@ -14,7 +14,6 @@ mod actuators;
 pub mod bag;
 mod contact_forces;
 mod convert;
-mod folded_links;
 pub mod friction;
 mod ground;
 pub mod joint_rig;

@@ -1,7 +1,6 @@
-//! The Aliengo multibody in a rapier world: the URDF loaded as reduced-coordinate joints
-//! (the feet folded into the calves they are fixed to, [`folded_links`]), the belly shell's
-//! convex hull added to its link, and the handles the world needs (joint links and bodies,
-//! feet, torso colliders).
+//! The Aliengo multibody in a rapier world: the URDF loaded as reduced-coordinate joints,
+//! the belly shell's convex hull added to its link, and the handles the world needs (joint
+//! links and bodies, feet, torso colliders).
 
 use std::path::Path;
 
@@ -10,8 +9,7 @@ use glissade_model::robot_model::{RobotModel, SHELL_LINK, TRUNK_LINK};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
-use crate::convert::{pose, to_rapier};
-use crate::folded_links::{FoldedLink, fold_fixed_leaves};
+use crate::convert::to_rapier;
 use crate::world::WorldError;
 
 /// Rapier handles of the robot's parts.
@@ -23,13 +21,11 @@ pub(crate) struct RobotHandles {
     /// Parent and child bodies of each actuated joint.
     pub joint_bodies: [(RigidBodyHandle, RigidBodyHandle); NUM_JOINTS],
     pub trunk: RigidBodyHandle,
-    /// Every body of the multibody (14: the folded feet have none of their own).
     pub bodies: Vec<RigidBodyHandle>,
-    /// The foot spheres (on the calves' bodies).
     pub feet: [ColliderHandle; 4],
-    /// The belly shell's convex hull (on its own link's body).
+    /// The belly shell's convex hull.
     pub shell: ColliderHandle,
-    /// The torso's colliders: the trunk box and the belly shell.
+    /// Colliders of each leg except its foot (hip, thigh, calf).
     pub torso: Vec<ColliderHandle>,
 }
 
@@ -37,13 +33,8 @@ pub(crate) struct RobotHandles {
 struct Loaded {
     /// Body and colliders of each link, in the loader's order.
     links: Vec<(String, RigidBodyHandle, Vec<ColliderHandle>)>,
-    /// The number of collision elements of each link in the loaded description (the loader
-    /// skips those it cannot build, such as meshes).
-    collisions: Vec<usize>,
     /// Name, parent link index and child link index of each joint.
     joints: Vec<(String, usize, usize)>,
-    /// The links folded into their parents.
-    folded: Vec<FoldedLink>,
 }
 
 impl Loaded {
@@ -56,72 +47,21 @@ impl Loaded {
             .find(|l| l.0 == name)
             .ok_or_else(|| WorldError::Assembly(format!("link `{name}` was not created")))
     }
-
-    /// The body a URDF link moves with (its parent's when it was folded into it), its frame
-    /// in that body's frame (the identity when not folded), and its own colliders.
-    fn part(&self, name: &str) -> Result<(RigidBodyHandle, Pose, Vec<ColliderHandle>), WorldError> {
-        let Some(folded) = self.folded.iter().find(|f| f.name == name) else {
-            let (_, body, colliders) = self.link(name)?;
-            return Ok((*body, Pose::IDENTITY, colliders.clone()));
-        };
-        let index = self
-            .links
-            .iter()
-            .position(|l| l.0 == folded.parent)
-            .ok_or_else(|| {
-                WorldError::Assembly(format!("link `{}` was not created", folded.parent))
-            })?;
-        let (_, body, colliders) = &self.links[index];
-        // The folded colliders are found by their place in the parent's list, which holds
-        // only while the loader created every collision element.
-        let own = (colliders.len() == self.collisions[index])
-            .then(|| colliders.get(folded.collisions.clone()))
-            .flatten()
-            .ok_or_else(|| {
-                WorldError::Assembly(format!(
-                    "the colliders of `{name}`, folded into `{}`, were not all created",
-                    folded.parent
-                ))
-            })?;
-        let origin = &folded.origin;
-        let frame = pose(
-            &nalgebra::Vector3::new(origin.xyz[0], origin.xyz[1], origin.xyz[2]),
-            &nalgebra::UnitQuaternion::from_euler_angles(
-                origin.rpy[0],
-                origin.rpy[1],
-                origin.rpy[2],
-            ),
-        );
-        Ok((*body, frame, own.to_vec()))
-    }
 }
 
-/// The fixed leaf link kept as a link of its own: the belly shell. Folded into the trunk (the
-/// same rigid body), it moved the sliding grid's CoT by -3.5 % on average at 0 to 15 degrees
-/// (10 of 12 conditions beyond two standard errors), at 2 and 4 substeps and at 0.5 ms
-/// alike, with no physical difference to explain it; BENCHMARKS.md, "Fixed links folded".
-const UNFOLDED: [&str; 1] = [SHELL_LINK];
-
-/// Loads the URDF of `model` as multibody joints, without self-contacts, its fixed leaf
-/// links but [`UNFOLDED`] folded into their parents.
+/// Loads the URDF of `model` as multibody joints, without self-contacts.
 fn load(physics: &mut PhysicsWorld, model: &RobotModel) -> Loaded {
     let options = UrdfLoaderOptions {
         rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
         collider_blueprint: ColliderBuilder::default().density(0.0).restitution(0.0),
         ..UrdfLoaderOptions::default()
     };
-    let (folded_description, folded) = fold_fixed_leaves(model.description(), &UNFOLDED);
-    let description = &folded_description;
+    let description = model.description();
     let urdf_robot = UrdfRobot::from_robot(description, options, Path::new("."));
     let names: Vec<String> = urdf_robot
         .links
         .iter()
         .map(|l| description.links[l.urdf_link_index].name.clone())
-        .collect();
-    let collisions = urdf_robot
-        .links
-        .iter()
-        .map(|l| description.links[l.urdf_link_index].collision.len())
         .collect();
     let joints = urdf_robot
         .joints
@@ -142,26 +82,18 @@ fn load(physics: &mut PhysicsWorld, model: &RobotModel) -> Loaded {
         .zip(&handles.links)
         .map(|(name, l)| (name, l.body, l.colliders.iter().map(|c| c.handle).collect()))
         .collect();
-    Loaded {
-        links,
-        collisions,
-        joints,
-        folded,
-    }
+    Loaded { links, joints }
 }
 
-/// Adds the belly shell's convex hull to the body it moves with, at `frame` in that body
-/// (massless: the link's mass is in the URDF).
+/// Adds the belly shell's convex hull to its link (massless: the link's mass is in the URDF).
 fn insert_shell(
     physics: &mut PhysicsWorld,
     model: &RobotModel,
     shell_body: RigidBodyHandle,
-    frame: Pose,
 ) -> Result<ColliderHandle, WorldError> {
     let hull: Vec<Vector> = model.shell_points().iter().map(to_rapier).collect();
     let collider = ColliderBuilder::convex_hull(&hull)
         .ok_or_else(|| WorldError::Assembly("the belly shell hull could not be built".into()))?
-        .position(frame)
         .density(0.0)
         .restitution(0.0)
         .build();
@@ -221,8 +153,7 @@ pub(crate) fn insert_robot(
 ) -> Result<RobotHandles, WorldError> {
     let loaded = load(physics, model);
     let trunk = loaded.link(TRUNK_LINK)?.1;
-    let (shell_body, shell_frame, _) = loaded.part(SHELL_LINK)?;
-    let shell = insert_shell(physics, model, shell_body, shell_frame)?;
+    let shell = insert_shell(physics, model, loaded.link(SHELL_LINK)?.1)?;
     let mut torso = loaded.link(TRUNK_LINK)?.2.clone();
     torso.push(shell);
     let multibody = physics
@@ -239,7 +170,7 @@ pub(crate) fn insert_robot(
     }
     let mut feet = [shell; 4];
     for leg in Leg::ALL {
-        let foot = &loaded.part(&format!("{}_foot", leg.name()))?.2;
+        let foot = &loaded.link(&format!("{}_foot", leg.name()))?.2;
         feet[leg.index()] = *foot.first().ok_or_else(|| {
             WorldError::Assembly(format!("foot of {} has no collider", leg.name()))
         })?;
