@@ -181,7 +181,8 @@ fn the_steered_slider_turns_to_the_fall_line_faster_than_the_unsteered_one() {
     // 5 s; steering cuts that to 1.8. One start alone is a single trajectory of a stick-slip
     // gait, whose heading after a few seconds moves by degrees with any change of the
     // engine's rounding (the feet folded into the calves took the 25 degree start from 7.0
-    // to 10.5 degrees after 3 s); the six starts' mean does not.
+    // to 10.5 degrees after 3 s); the six starts' mean keeps its verdict (3.0 against 7.6
+    // degrees with the feet folded).
     let starts = [20.0, -20.0, 25.0, -25.0, 30.0, -30.0];
     let mean = |gain: f64| {
         let errors: Vec<f64> = starts
