@@ -187,27 +187,42 @@ fn lie_down_and_stand_up_at_30_degrees() {
     check(30.0, 0.8, TerrainKind::Rigid);
 }
 
+/// The stand-up where the belly cannot hold the slope, over the neighbourhood of 30 degrees
+/// and mu_s 0.5 (the one condition this test once ran, which a change of the engine's rounding
+/// tipped over while waiting out the stop let the slide reach 1.9 m/s).
 #[test]
 fn a_stand_up_on_a_slope_the_belly_cannot_hold_is_labelled_and_recovered_by_the_feet() {
-    // tan 30 deg = 0.58 > mu_d = 0.425: on its belly the robot cannot stop.
-    let (switch, trace) = walk_slide_walk(30.0, 0.5, TerrainKind::Rigid);
-    let stand_up = switch
-        .timeline()
-        .iter()
-        .find(|s| s.activity == Activity::StandUp)
-        .expect("a stand-up was asked for");
-    let stop = &stand_up.phases[0];
-    assert_eq!(stop.name, "stop");
-    assert!(
-        stop.timed_out,
-        "the slide cannot stop at 30 degrees with mu_d 0.425: {stop:?}"
-    );
-    // The feet, with their friction of 1.0 > tan 30, brake the robot: it stands and walks.
-    assert_eq!(switch.activity(), Activity::Walk);
-    assert!(
-        stand_up.phases.iter().skip(1).all(|p| !p.timed_out),
-        "{:?}",
-        stand_up.phases
-    );
-    assert!(trace.max_tilt_deg < 30.0, "tilted {}", trace.max_tilt_deg);
+    for slope_deg in [28.0, 29.0, 30.0, 31.0, 32.0] {
+        for mu_s in [0.45, 0.5, 0.55] {
+            // mu_d = 0.85 mu_s <= 0.47 < tan 28 deg = 0.53: on its belly the robot cannot stop.
+            let (switch, trace) = walk_slide_walk(slope_deg, mu_s, TerrainKind::Rigid);
+            let at = format!("{slope_deg} deg, mu_s {mu_s}");
+            let stand_up = switch
+                .timeline()
+                .iter()
+                .find(|s| s.activity == Activity::StandUp)
+                .expect("a stand-up was asked for");
+            let stop = &stand_up.phases[0];
+            assert_eq!(stop.name, "stop");
+            // The stop gives up as soon as the slide shows it will not end, not after its
+            // 5 s of grace.
+            assert!(
+                stop.timed_out && stop.end_s - stop.start_s < 2.0,
+                "{at}: the belly cannot stop the slide: {stop:?}"
+            );
+            // The feet, with their friction of 1.0 > tan 32 deg, brake the robot: it stands
+            // and walks.
+            assert_eq!(switch.activity(), Activity::Walk, "{at}");
+            assert!(
+                stand_up.phases.iter().skip(1).all(|p| !p.timed_out),
+                "{at}: {:?}",
+                stand_up.phases
+            );
+            assert!(
+                trace.max_tilt_deg < 30.0,
+                "{at}: tilted {:.0} degrees",
+                trace.max_tilt_deg
+            );
+        }
+    }
 }

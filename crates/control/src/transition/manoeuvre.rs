@@ -5,7 +5,11 @@
 //!
 //! A phase whose condition does not hold within its grace time ends anyway and is marked
 //! `timed out`: the manoeuvre goes on (a stand-up on a slope where the robot keeps sliding
-//! is finished with the feet braking it) and the record says so.
+//! is finished with the feet braking it) and the record says so. A stop on the belly gives
+//! up as soon as the slide is no slower than in the stop's first half-second: on a slope
+//! the belly cannot hold, waiting only lets the slide gather speed for the feet to catch
+//! (at 31 degrees and mu_s 0.5, 1.9 m/s after the 5 s of grace, and the feet tipped the
+//! robot over).
 
 use glissade_model::{JointTorques, LegGeometry, NUM_JOINTS, Observation};
 use nalgebra::Vector3;
@@ -31,6 +35,52 @@ pub enum Until {
     BellyLoaded(f64),
     /// The trunk moves slower than this, m/s (odometry).
     Stopped(f64),
+    /// As `Stopped`, but the phase gives up (timed out) at once when the trunk's mean speed
+    /// over a window of [`SLOWING_WINDOW_S`] is no lower than over the phase's first window.
+    StoppedOrNotSlowing(f64),
+}
+
+/// The windows over which a stop compares the slide's mean speed (net displacement over
+/// time), s. The trunk's own speed is no measure: it pitches and bounces on the belly after
+/// the slider's last stroke by +-0.15 m/s within a tenth of a second, where a slide the belly
+/// can just stop (30 degrees, mu_s 0.8) slows by 0.07 m/s in half a second.
+pub const SLOWING_WINDOW_S: f64 = 0.5;
+
+/// A slide watched window by window: is it slower than in its first window?
+#[derive(Clone, Debug)]
+struct SlideWatch {
+    /// Start time and trunk position of the window in progress.
+    since: f64,
+    from: Vector3<f64>,
+    /// Mean speed over the first window, m/s.
+    first_mps: Option<f64>,
+    /// True once a later window was no slower than the first.
+    not_slowing: bool,
+}
+
+impl SlideWatch {
+    fn new(obs: &Observation) -> Self {
+        Self {
+            since: obs.time,
+            from: obs.base.position,
+            first_mps: None,
+            not_slowing: false,
+        }
+    }
+
+    fn observe(&mut self, obs: &Observation) {
+        let span = obs.time - self.since;
+        if span < SLOWING_WINDOW_S {
+            return;
+        }
+        let mean = (obs.base.position - self.from).norm() / span;
+        match self.first_mps {
+            None => self.first_mps = Some(mean),
+            Some(first) => self.not_slowing |= mean >= first,
+        }
+        self.since = obs.time;
+        self.from = obs.base.position;
+    }
 }
 
 /// One phase of a manoeuvre.
@@ -65,6 +115,19 @@ pub struct PhaseReport {
     pub timed_out: bool,
 }
 
+/// What a phase began from.
+#[derive(Clone, Debug)]
+struct PhaseStart {
+    /// Observation time, s.
+    time: f64,
+    /// Joint angles.
+    q: [f64; NUM_JOINTS],
+    /// Feet in the base frame, m.
+    feet: [Vector3<f64>; 4],
+    /// The trunk's slide since then.
+    watch: SlideWatch,
+}
+
 /// A phased joint-space manoeuvre (lying down, standing up).
 #[derive(Clone, Debug)]
 pub struct Manoeuvre {
@@ -72,7 +135,7 @@ pub struct Manoeuvre {
     legs: [LegGeometry; 4],
     mass: f64,
     current: usize,
-    start: Option<(f64, [f64; NUM_JOINTS], [Vector3<f64>; 4])>,
+    start: Option<PhaseStart>,
     reports: Vec<PhaseReport>,
 }
 
@@ -106,7 +169,13 @@ impl Manoeuvre {
 
     /// The joint reference and its rate of the phase in progress at `t`.
     fn reference(&self, phase: &Phase, t: f64) -> ([f64; NUM_JOINTS], [f64; NUM_JOINTS]) {
-        let Some((t0, q0, feet0)) = &self.start else {
+        let Some(PhaseStart {
+            time: t0,
+            q: q0,
+            feet: feet0,
+            ..
+        }) = &self.start
+        else {
             return ([0.0; NUM_JOINTS], [0.0; NUM_JOINTS]);
         };
         let (s, sdot) = smoothstep(t - t0, phase.duration_s);
@@ -135,6 +204,19 @@ impl Manoeuvre {
         }
     }
 
+    /// True when the phase must end at `obs` although its condition does not hold: its grace
+    /// time is over after `elapsed` s, or (for `StoppedOrNotSlowing`) a window of the slide
+    /// was no slower than its first.
+    fn gives_up(&self, phase: &Phase, elapsed: f64) -> bool {
+        if elapsed >= phase.duration_s + phase.grace_s {
+            return true;
+        }
+        match (phase.until, &self.start) {
+            (Until::StoppedOrNotSlowing(_), Some(start)) => start.watch.not_slowing,
+            _ => false,
+        }
+    }
+
     fn condition_holds(&self, until: Until, obs: &Observation) -> bool {
         match until {
             Until::Elapsed => true,
@@ -143,7 +225,9 @@ impl Manoeuvre {
                 let weight = self.mass * obs.imu.linear_acceleration.norm();
                 obs.belly.in_contact && obs.belly.force.norm() >= fraction * weight
             }
-            Until::Stopped(speed) => obs.base.linear_velocity.norm() < speed,
+            Until::Stopped(speed) | Until::StoppedOrNotSlowing(speed) => {
+                obs.base.linear_velocity.norm() < speed
+            }
         }
     }
 
@@ -151,20 +235,27 @@ impl Manoeuvre {
     fn advance(&mut self, obs: &Observation) {
         let t = obs.time;
         while let Some(phase) = self.phases.get(self.current) {
-            let Some((t0, _, _)) = self.start else {
-                let q0 = obs.joints.q;
-                let feet0 = std::array::from_fn(|i| {
-                    self.legs[i].foot_position(&[q0[3 * i], q0[3 * i + 1], q0[3 * i + 2]])
+            let Some(start) = &mut self.start else {
+                let q = obs.joints.q;
+                let feet = std::array::from_fn(|i| {
+                    self.legs[i].foot_position(&[q[3 * i], q[3 * i + 1], q[3 * i + 2]])
                 });
-                self.start = Some((t, q0, feet0));
+                self.start = Some(PhaseStart {
+                    time: t,
+                    q,
+                    feet,
+                    watch: SlideWatch::new(obs),
+                });
                 return;
             };
+            start.watch.observe(obs);
+            let t0 = start.time;
             let elapsed = t - t0;
             if elapsed < phase.duration_s {
                 return;
             }
             let holds = self.condition_holds(phase.until, obs);
-            let timed_out = !holds && elapsed >= phase.duration_s + phase.grace_s;
+            let timed_out = !holds && self.gives_up(phase, elapsed);
             if !(holds || timed_out) {
                 return;
             }
@@ -211,6 +302,110 @@ impl Controller for Manoeuvre {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glissade_model::{BaseState, Contact, Imu, JointState, Leg, RobotModel};
+    use nalgebra::UnitQuaternion;
+
+    /// The trunk at `x` along its slide at `time`, moving at `speed`.
+    fn sliding_at(time: f64, x: f64, speed: f64) -> Observation {
+        let level = UnitQuaternion::identity();
+        Observation {
+            time,
+            joints: JointState::default(),
+            imu: Imu {
+                orientation: level,
+                angular_velocity: Vector3::zeros(),
+                linear_acceleration: Vector3::new(0.0, 0.0, 1.62),
+            },
+            feet: [Contact::default(); 4],
+            belly: Contact::default(),
+            base: BaseState {
+                position: Vector3::new(x, 0.0, 0.0),
+                orientation: level,
+                linear_velocity: Vector3::new(speed, 0.0, 0.0),
+                angular_velocity: Vector3::zeros(),
+            },
+        }
+    }
+
+    fn stop(until: Until) -> Manoeuvre {
+        let model = RobotModel::aliengo().expect("embedded model");
+        let phase = Phase {
+            name: "stop",
+            goal: Goal::Joints([0.0; NUM_JOINTS]),
+            duration_s: 0.3,
+            kp: 60.0,
+            kd: 2.0,
+            until,
+            grace_s: 5.0,
+        };
+        let legs = Leg::ALL.map(|leg| model.leg(leg).clone());
+        Manoeuvre::new(vec![phase], legs, model.total_mass())
+    }
+
+    /// Runs `stop` on a trunk whose speed is `speed(t)` every 10 ms up to 10 s; the report.
+    fn run(mut stop: Manoeuvre, speed: impl Fn(f64) -> f64) -> PhaseReport {
+        let dt = 0.01;
+        let mut x = 0.0;
+        for k in 0..=1000 {
+            let t = dt * k as f64;
+            stop.update(&sliding_at(t, x, speed(t)));
+            x += speed(t) * dt;
+        }
+        stop.reports()[0].clone()
+    }
+
+    #[test]
+    fn a_slide_that_speeds_up_ends_the_stop_after_two_windows() {
+        // Speeding up at 0.2 m/s^2 from 1 m/s: the second window is faster than the first.
+        let report = run(stop(Until::StoppedOrNotSlowing(0.05)), |t| 1.0 + 0.2 * t);
+        assert!(report.timed_out, "{report:?}");
+        assert!(
+            (report.end_s - 2.0 * SLOWING_WINDOW_S).abs() < 0.011,
+            "{report:?}"
+        );
+        // A bounce of +-0.15 m/s every 0.1 s on a slide slowing at 0.15 m/s^2 is waited for.
+        let bouncing = |t: f64| {
+            let bounce = if (t / 0.1).floor() as i64 % 2 == 0 {
+                0.15
+            } else {
+                -0.15
+            };
+            (0.6 - 0.15 * t + bounce).max(0.0)
+        };
+        let report = run(stop(Until::StoppedOrNotSlowing(0.05)), bouncing);
+        assert!(!report.timed_out, "{report:?}");
+        // Slowing at first, then speeding up for good: given up at the first window that is
+        // no slower than the first one.
+        let report = run(stop(Until::StoppedOrNotSlowing(0.05)), |t| {
+            0.8 - 0.2 * t.min(1.0) + 0.3 * (t - 1.0).max(0.0)
+        });
+        assert!(
+            report.timed_out && report.end_s > 1.4 && report.end_s < 3.0,
+            "{report:?}"
+        );
+        // The plain stop waits out its grace.
+        let report = run(stop(Until::Stopped(0.05)), |t| 1.0 + 0.2 * t);
+        assert!(
+            report.timed_out && (report.end_s - 5.3).abs() < 0.011,
+            "{report:?}"
+        );
+    }
+
+    #[test]
+    fn a_slide_that_slows_is_waited_for() {
+        // Slowing at 0.2 m/s^2 from 1 m/s: below 0.05 m/s after 4.75 s, within the grace.
+        let report = run(stop(Until::StoppedOrNotSlowing(0.05)), |t| {
+            (1.0 - 0.2 * t).max(0.0)
+        });
+        assert!(!report.timed_out, "{report:?}");
+        assert!((report.end_s - 4.75).abs() < 0.011, "{report:?}");
+        // Slowing too slowly to stop in time: the grace runs out, as for the plain stop.
+        let report = run(stop(Until::StoppedOrNotSlowing(0.05)), |t| 1.0 - 0.1 * t);
+        assert!(
+            report.timed_out && (report.end_s - 5.3).abs() < 0.011,
+            "{report:?}"
+        );
+    }
 
     #[test]
     fn smoothstep_starts_and_ends_at_rest() {

@@ -6,7 +6,8 @@
 //!   outward to a crouch the knees can reach; fold into the slider's start pose (front feet sprawled,
 //!   hind legs retracted);
 //! - **stand up** (slide to walk): stop thrusting and hold the slider's pose until the trunk
-//!   stops; place the feet in the crouch, trunk still on the belly; push up in Cartesian
+//!   stops, or until the slide shows it is not slowing (a slope the belly cannot hold: the
+//!   feet then brake it); place the feet in the crouch, trunk still on the belly; push up in Cartesian
 //!   space to the walker's standing feet at the slope; balance until still.
 //!
 //! The slope is the caller's estimate (the walker's feet plane, or the trunk attitude on
@@ -220,7 +221,7 @@ impl TransitionPoses {
                     "stop",
                     Goal::Joints(self.slide_start),
                     0.3,
-                    Until::Stopped(p.stop_speed_mps),
+                    Until::StoppedOrNotSlowing(p.stop_speed_mps),
                 )
             },
             self.phase("place", Goal::Joints(crouch), p.place_s, Until::Elapsed),
