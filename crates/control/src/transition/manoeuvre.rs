@@ -6,13 +6,12 @@
 //! A phase whose condition does not hold within its grace time ends anyway and is marked
 //! `timed out`: the manoeuvre goes on (a stand-up on a slope where the robot keeps sliding
 //! is finished with the feet braking it) and the record says so. A stop on the belly gives
-//! up as soon as the slide is no slower than in the stop's first half-second: on a slope
-//! the belly cannot hold, waiting only lets the slide gather speed for the feet to catch
-//! (at 31 degrees and mu_s 0.5, 1.9 m/s after the 5 s of grace, and the feet tipped the
-//! robot over).
+//! up as soon as the slide shows it is not decelerating: on a slope the belly cannot hold,
+//! waiting only lets the slide gather speed for the feet to catch (at 31 degrees and mu_s
+//! 0.5, 1.9 m/s after the 5 s of grace, and the feet tipped the robot over).
 
 use glissade_model::{JointTorques, LegGeometry, NUM_JOINTS, Observation};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use crate::Controller;
 
@@ -35,51 +34,68 @@ pub enum Until {
     BellyLoaded(f64),
     /// The trunk moves slower than this, m/s (odometry).
     Stopped(f64),
-    /// As `Stopped`, but the phase gives up (timed out) at once when the trunk's mean speed
-    /// over a window of [`SLOWING_WINDOW_S`] is no lower than over the phase's first window.
+    /// As `Stopped`, but the phase gives up (timed out) at once when, from
+    /// [`SLOWING_JUDGED_AFTER_S`] on, the slide since the phase began is not decelerating.
     StoppedOrNotSlowing(f64),
 }
 
-/// The windows over which a stop compares the slide's mean speed (net displacement over
-/// time), s. The trunk's own speed is no measure: it pitches and bounces on the belly after
-/// the slider's last stroke by +-0.15 m/s within a tenth of a second, where a slide the belly
-/// can just stop (30 degrees, mu_s 0.8) slows by 0.07 m/s in half a second.
-pub const SLOWING_WINDOW_S: f64 = 0.5;
+/// How long a stop watches the slide before it may judge that it is not slowing, s. The
+/// trunk hops on its belly after the slider's last stroke: it speeds up while the belly is
+/// off the ground and slows in bursts when it lands, so over a shorter time a slide the belly
+/// can just stop (30 degrees, mu_s 0.8, 0.14 m/s^2) can look no slower. On stops logged over
+/// 20 to 35 degrees and mu_s 0.45 to 0.8, a fit over 1.5 s gave up on no slide that went on to
+/// stop, and on every slide that sped up but one whose mu_d was 0.1 % below the slope's
+/// tangent, with the feet folded into the calves or not; over 1 s it gave up on slides that
+/// stopped.
+pub const SLOWING_JUDGED_AFTER_S: f64 = 1.5;
 
-/// A slide watched window by window: is it slower than in its first window?
+/// The distance slid since a phase began, fitted by least squares as `c0 + c1 t + c2 t^2`
+/// over every observation since (running sums: no allocation).
 #[derive(Clone, Debug)]
-struct SlideWatch {
-    /// Start time and trunk position of the window in progress.
+struct SlideFit {
+    /// Time and trunk position at the start.
     since: f64,
     from: Vector3<f64>,
-    /// Mean speed over the first window, m/s.
-    first_mps: Option<f64>,
-    /// True once a later window was no slower than the first.
-    not_slowing: bool,
+    /// Sums of `t^k` for k = 0..4, and of `s t^k` for k = 0..2.
+    t_powers: [f64; 5],
+    s_moments: [f64; 3],
 }
 
-impl SlideWatch {
+impl SlideFit {
     fn new(obs: &Observation) -> Self {
         Self {
             since: obs.time,
             from: obs.base.position,
-            first_mps: None,
-            not_slowing: false,
+            t_powers: [0.0; 5],
+            s_moments: [0.0; 3],
         }
     }
 
     fn observe(&mut self, obs: &Observation) {
-        let span = obs.time - self.since;
-        if span < SLOWING_WINDOW_S {
-            return;
+        let t = obs.time - self.since;
+        let s = (obs.base.position - self.from).norm();
+        let mut power = 1.0;
+        for k in 0..5 {
+            self.t_powers[k] += power;
+            if k < 3 {
+                self.s_moments[k] += s * power;
+            }
+            power *= t;
         }
-        let mean = (obs.base.position - self.from).norm() / span;
-        match self.first_mps {
-            None => self.first_mps = Some(mean),
-            Some(first) => self.not_slowing |= mean >= first,
-        }
-        self.since = obs.time;
-        self.from = obs.base.position;
+    }
+
+    /// The fitted acceleration of the slide, m/s^2 (`None` while the fit is not determined).
+    fn acceleration(&self) -> Option<f64> {
+        let p = &self.t_powers;
+        let normal = Matrix3::new(p[0], p[1], p[2], p[1], p[2], p[3], p[2], p[3], p[4]);
+        let rhs = Vector3::from(self.s_moments);
+        normal.lu().solve(&rhs).map(|c| 2.0 * c[2])
+    }
+
+    /// True when the slide, watched for `elapsed` s, is long enough watched and not
+    /// decelerating.
+    fn not_slowing(&self, elapsed: f64) -> bool {
+        elapsed >= SLOWING_JUDGED_AFTER_S && self.acceleration().is_some_and(|a| a >= 0.0)
     }
 }
 
@@ -125,7 +141,7 @@ struct PhaseStart {
     /// Feet in the base frame, m.
     feet: [Vector3<f64>; 4],
     /// The trunk's slide since then.
-    watch: SlideWatch,
+    slide: SlideFit,
 }
 
 /// A phased joint-space manoeuvre (lying down, standing up).
@@ -205,14 +221,14 @@ impl Manoeuvre {
     }
 
     /// True when the phase must end at `obs` although its condition does not hold: its grace
-    /// time is over after `elapsed` s, or (for `StoppedOrNotSlowing`) a window of the slide
-    /// was no slower than its first.
+    /// time is over after `elapsed` s, or (for `StoppedOrNotSlowing`) the slide is not
+    /// decelerating.
     fn gives_up(&self, phase: &Phase, elapsed: f64) -> bool {
         if elapsed >= phase.duration_s + phase.grace_s {
             return true;
         }
         match (phase.until, &self.start) {
-            (Until::StoppedOrNotSlowing(_), Some(start)) => start.watch.not_slowing,
+            (Until::StoppedOrNotSlowing(_), Some(start)) => start.slide.not_slowing(elapsed),
             _ => false,
         }
     }
@@ -244,11 +260,11 @@ impl Manoeuvre {
                     time: t,
                     q,
                     feet,
-                    watch: SlideWatch::new(obs),
+                    slide: SlideFit::new(obs),
                 });
                 return;
             };
-            start.watch.observe(obs);
+            start.slide.observe(obs);
             let t0 = start.time;
             let elapsed = t - t0;
             if elapsed < phase.duration_s {
@@ -355,32 +371,21 @@ mod tests {
     }
 
     #[test]
-    fn a_slide_that_speeds_up_ends_the_stop_after_two_windows() {
-        // Speeding up at 0.2 m/s^2 from 1 m/s: the second window is faster than the first.
+    fn a_slide_that_does_not_slow_ends_the_stop_once_judged() {
+        // Speeding up at 0.2 m/s^2 from 1 m/s: given up as soon as it may be judged.
         let report = run(stop(Until::StoppedOrNotSlowing(0.05)), |t| 1.0 + 0.2 * t);
         assert!(report.timed_out, "{report:?}");
         assert!(
-            (report.end_s - 2.0 * SLOWING_WINDOW_S).abs() < 0.011,
+            (report.end_s - SLOWING_JUDGED_AFTER_S).abs() < 0.011,
             "{report:?}"
         );
-        // A bounce of +-0.15 m/s every 0.1 s on a slide slowing at 0.15 m/s^2 is waited for.
-        let bouncing = |t: f64| {
-            let bounce = if (t / 0.1).floor() as i64 % 2 == 0 {
-                0.15
-            } else {
-                -0.15
-            };
-            (0.6 - 0.15 * t + bounce).max(0.0)
-        };
-        let report = run(stop(Until::StoppedOrNotSlowing(0.05)), bouncing);
-        assert!(!report.timed_out, "{report:?}");
-        // Slowing at first, then speeding up for good: given up at the first window that is
-        // no slower than the first one.
+        // Slowing for 1.5 s, then speeding up for good: given up once the fit since the start
+        // turns (the speed's minimum is at 1.5 s).
         let report = run(stop(Until::StoppedOrNotSlowing(0.05)), |t| {
-            0.8 - 0.2 * t.min(1.0) + 0.3 * (t - 1.0).max(0.0)
+            0.8 - 0.2 * t.min(1.5) + 0.3 * (t - 1.5).max(0.0)
         });
         assert!(
-            report.timed_out && report.end_s > 1.4 && report.end_s < 3.0,
+            report.timed_out && report.end_s > 1.7 && report.end_s < 3.0,
             "{report:?}"
         );
         // The plain stop waits out its grace.
@@ -389,6 +394,21 @@ mod tests {
             report.timed_out && (report.end_s - 5.3).abs() < 0.011,
             "{report:?}"
         );
+    }
+
+    #[test]
+    fn a_hopping_slide_that_slows_is_waited_for() {
+        // The belly's hops: +-0.15 m/s every 0.1 s on a slide slowing at 0.15 m/s^2.
+        let hopping = |t: f64| {
+            let hop = if (t / 0.1).floor() as i64 % 2 == 0 {
+                0.15
+            } else {
+                -0.15
+            };
+            (0.6 - 0.15 * t + hop).max(0.0)
+        };
+        let report = run(stop(Until::StoppedOrNotSlowing(0.05)), hopping);
+        assert!(!report.timed_out, "{report:?}");
     }
 
     #[test]
