@@ -188,8 +188,9 @@ fn lie_down_and_stand_up_at_30_degrees() {
 }
 
 /// The stand-up where the belly cannot hold the slope, over the neighbourhood of 30 degrees
-/// and mu_s 0.5 (the one condition this test once ran, which a change of the engine's rounding
-/// tipped over while waiting out the stop let the slide reach 1.9 m/s).
+/// and mu_s 0.5. The test once ran that one condition only; while the stop waited out its
+/// grace the slide reached 1.9 m/s, and a change of the engine's rounding was enough to tip
+/// the robot over there.
 #[test]
 fn a_stand_up_on_a_slope_the_belly_cannot_hold_is_labelled_and_recovered_by_the_feet() {
     for slope_deg in [28.0, 29.0, 30.0, 31.0, 32.0] {

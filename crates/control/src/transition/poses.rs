@@ -7,8 +7,8 @@
 //!   hind legs retracted);
 //! - **stand up** (slide to walk): stop thrusting and hold the slider's pose until the trunk
 //!   stops, or until the slide shows it is not slowing (a slope the belly cannot hold: the
-//!   feet then brake it); place the feet in the crouch, trunk still on the belly; push up in Cartesian
-//!   space to the walker's standing feet at the slope; balance until still.
+//!   feet then brake it); place the feet in the crouch, trunk still on the belly; push up in
+//!   Cartesian space to the walker's standing feet at the slope; balance until still.
 //!
 //! The slope is the caller's estimate (the walker's feet plane, or the trunk attitude on
 //! the belly, which reads a few degrees low while the front feet press); the standing feet are exactly the walker's, so that the walker built at the
