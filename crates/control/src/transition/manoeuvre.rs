@@ -140,8 +140,8 @@ struct PhaseStart {
     q: [f64; NUM_JOINTS],
     /// Feet in the base frame, m.
     feet: [Vector3<f64>; 4],
-    /// The trunk's slide since then.
-    slide: SlideFit,
+    /// The trunk's slide since then, for a phase that watches it (`StoppedOrNotSlowing`).
+    slide: Option<SlideFit>,
 }
 
 /// A phased joint-space manoeuvre (lying down, standing up).
@@ -227,10 +227,10 @@ impl Manoeuvre {
         if elapsed >= phase.duration_s + phase.grace_s {
             return true;
         }
-        match (phase.until, &self.start) {
-            (Until::StoppedOrNotSlowing(_), Some(start)) => start.slide.not_slowing(elapsed),
-            _ => false,
-        }
+        self.start
+            .as_ref()
+            .and_then(|start| start.slide.as_ref())
+            .is_some_and(|slide| slide.not_slowing(elapsed))
     }
 
     fn condition_holds(&self, until: Until, obs: &Observation) -> bool {
@@ -260,11 +260,14 @@ impl Manoeuvre {
                     time: t,
                     q,
                     feet,
-                    slide: SlideFit::new(obs),
+                    slide: matches!(phase.until, Until::StoppedOrNotSlowing(_))
+                        .then(|| SlideFit::new(obs)),
                 });
                 return;
             };
-            start.slide.observe(obs);
+            if let Some(slide) = &mut start.slide {
+                slide.observe(obs);
+            }
             let t0 = start.time;
             let elapsed = t - t0;
             if elapsed < phase.duration_s {
