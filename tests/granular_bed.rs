@@ -2,7 +2,7 @@
 //! angle of repose in the documented range, its energy only ever decays, and a robot lifted clear of a bed moves
 //! exactly as a free body (no spurious forces).
 
-use glissade::granular::bed::{BedSpec, generate};
+use glissade::granular::bed::{BedSpec, SETTLING_STEP_FRACTION, generate};
 use glissade::granular::bed_tiles::{self, end_strip, join_tiles, tile_count, tile_spec};
 use glissade::granular::bed_wings::{SEAM_BAND_DIAMETERS, add_wings, period, seam};
 use glissade::granular::replay::{JointTrajectory, Replay, ReplaySettings};
@@ -292,6 +292,41 @@ fn a_bed_with_wings_is_its_core_tiled_and_at_rest() {
     assert!(
         wide_drift < (2.0 * core_drift).max(0.05 * d),
         "a particle moved {wide_drift} m (core: {core_drift} m)"
+    );
+}
+
+/// A bed is poured and settled at a coarser step than the replays take
+/// (`SETTLING_STEP_FRACTION`), and rests at theirs: set free at the replays' step, it
+/// neither jumps (its contacts' overlaps hold its weight whatever the step) nor creeps on.
+#[test]
+fn a_bed_settled_at_the_coarse_step_is_at_rest_at_the_replays_step() {
+    let spec = BedSpec {
+        slope_deg: 20.0,
+        length: 0.4,
+        width: 0.3,
+        depth: 0.06,
+        time_step_fraction: STUDY_TIME_STEP_FRACTION,
+        ..BedSpec::default()
+    };
+    assert!(spec.time_step_fraction < SETTLING_STEP_FRACTION);
+    let ratio = spec.settling_time_step() / spec.time_step();
+    assert!((ratio - SETTLING_STEP_FRACTION / spec.time_step_fraction).abs() < 1e-12);
+    let coarse = BedSpec {
+        time_step_fraction: SETTLING_STEP_FRACTION,
+        ..spec
+    };
+    assert_eq!(coarse.settling_time_step(), coarse.time_step());
+    let bed = generate(&spec, &mut |_| {}).expect("bed");
+    assert_eq!(spec.system(bed.particles.clone()).dt, spec.time_step());
+    let (speed, drift) = free_drift(&bed);
+    eprintln!(
+        "{} particles; set free for 0.03 s: mean speed {speed:.2e} m/s, largest move {drift:.2e} m",
+        bed.particles.len()
+    );
+    assert!(speed < 1e-3, "mean speed {speed} m/s");
+    assert!(
+        drift < 0.05 * spec.particle_diameter,
+        "a particle moved {drift} m"
     );
 }
 

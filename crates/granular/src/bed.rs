@@ -25,6 +25,17 @@ use crate::material::{Material, SurfacePair};
 use crate::particles::Particles;
 use crate::system::GranularSystem;
 
+/// The largest `time_step_fraction` [`BedSpec::validate`] allows.
+pub const MAX_TIME_STEP_FRACTION: f64 = 0.4;
+
+/// Fraction of the Rayleigh step at which a bed is poured and settled: the largest
+/// allowed. How finely an impact is resolved matters to the robot's replay on the bed, which
+/// steps at the spec's own `time_step_fraction`; the pour only has to come to rest, and a
+/// bed at rest holds its weight at any stable step. At 0.4 a pour takes 0.63 of the steps
+/// of the default 0.25, and the beds of the two are alike within what another seed changes
+/// (README, "Bed").
+pub const SETTLING_STEP_FRACTION: f64 = MAX_TIME_STEP_FRACTION;
+
 /// Everything that determines a bed. Two equal specs give the same bed, bit for bit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -173,7 +184,7 @@ impl BedSpec {
         check(
             "time_step_fraction",
             s.time_step_fraction,
-            s.time_step_fraction > 0.0 && s.time_step_fraction <= 0.4,
+            s.time_step_fraction > 0.0 && s.time_step_fraction <= MAX_TIME_STEP_FRACTION,
             "0 < fraction <= 0.4 of the Rayleigh step",
         )?;
         if let Some(t) = s.tile_length {
@@ -251,6 +262,20 @@ impl BedSpec {
         0.2 * self.particle_diameter
     }
 
+    /// Time step of pouring and settling the bed, s: [`SETTLING_STEP_FRACTION`] of the
+    /// Rayleigh step of the smallest particle (or the spec's own step, if coarser).
+    pub fn settling_time_step(&self) -> f64 {
+        self.time_step() * (SETTLING_STEP_FRACTION / self.time_step_fraction).max(1.0)
+    }
+
+    /// A system of `particles` with this spec's laws and gravity, stepping at the settling
+    /// step ([`Self::settling_time_step`]): for making the bed, not for moving on it.
+    pub fn settling_system(&self, particles: Particles) -> GranularSystem {
+        let mut system = self.system(particles);
+        system.dt = self.settling_time_step();
+        system
+    }
+
     /// A system of `particles` with this spec's laws, gravity and step.
     pub fn system(&self, particles: Particles) -> GranularSystem {
         GranularSystem::new(
@@ -267,9 +292,11 @@ impl BedSpec {
     /// Name of the cache file of this bed.
     pub fn cache_name(&self) -> String {
         format!(
-            "bed-v1{}{}_a{}_g{}_L{}_W{}_D{}_d{}_s{}_E{}_f{}_seed{}.bin",
-            // "-wings2": the seams topped up and levelled (2026-12-18); "-wings" beds had
-            // a groove along each seam.
+            "bed-v3{}{}_a{}_g{}_L{}_W{}_D{}_d{}_s{}_E{}_f{}_seed{}.bin",
+            // "bed-v3": poured and settled at SETTLING_STEP_FRACTION (2026-12-25); "bed-v1"
+            // beds were settled at their own step ("bed-v2" named a generator never
+            // adopted). "-wings2": the seams topped up and levelled (2026-12-18); "-wings"
+            // beds had a groove along each seam.
             if self.wings { "-wings2" } else { "" },
             match (tile_count(self), self.tile_length) {
                 (2.., Some(longest)) => format!("-tiles{longest}"),
@@ -430,8 +457,8 @@ fn generate_settled(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Bed {
         }
     }
     let cell = spec.particle_diameter;
-    let mut sys =
-        spec.system(Particles::at_rest(&spec.gravel(), centres, radii).sorted_spatially(cell));
+    let mut sys = spec
+        .settling_system(Particles::at_rest(&spec.gravel(), centres, radii).sorted_spatially(cell));
     settle(&mut sys, (0.5, 3.0), 200, &mut |f| progress(0.8 * f));
     // Level at the target depth, then let the surface settle again.
     let keep: Vec<usize> = (0..sys.particles.len())
@@ -443,7 +470,7 @@ fn generate_settled(spec: &BedSpec, progress: &mut dyn FnMut(f64)) -> Bed {
         keep.iter().map(|&i| p.position[i]).collect(),
         keep.iter().map(|&i| p.radius[i]).collect(),
     );
-    let mut sys = spec.system(levelled.sorted_spatially(cell));
+    let mut sys = spec.settling_system(levelled.sorted_spatially(cell));
     settle(&mut sys, (0.2, 1.0), 200, &mut |f| progress(0.8 + 0.2 * f));
     progress(1.0);
     Bed::at_rest(spec, sys.particles)

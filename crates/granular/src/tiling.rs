@@ -159,7 +159,7 @@ impl Tiling {
             hi[self.axis] = seam + band;
             let region = Region { lo, hi };
             for stage in 0..2 {
-                let mut sys = spec.system(particles);
+                let mut sys = spec.settling_system(particles);
                 sys.set_active_region(Some(region));
                 settle(&mut sys, SEAM_SETTLE_S, 100, &mut |f| {
                     progress((2.0 * k as f64 + stage as f64 + f) / stages)

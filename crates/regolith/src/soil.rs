@@ -68,8 +68,10 @@ fn first_invalid(checks: &[(&'static str, f64, bool, &'static str)]) -> Result<(
     }
 }
 
-/// The `dem-gravel` soil as `glissade calibrate-soil` fitted it (k_c, k_phi, n, c, phi, K):
-/// README, "Deformable regolith", for the curves and the command.
+/// The `dem-gravel` soil as `glissade calibrate-soil` fitted it (k_c, k_phi, n, c, phi, K)
+/// on its bed settled at the replays' step, before beds were settled at a coarser one
+/// (2026-12-25): README, "Calibration against the DEM gravel", for the curves, the
+/// command and why the fit on today's bed is not taken.
 const DEM_GRAVEL_SOIL: (f64, f64, f64, f64, f64, f64) = (0.0, 5.596e5, 1.2085, 0.0, 31.18, 0.00320);
 
 /// The `dem-gravel` shell interface as `glissade calibrate-soil` fitted it (the steel
