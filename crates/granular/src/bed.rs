@@ -3,12 +3,13 @@
 //! runs reuse the same bed.
 //!
 //! Generation: spheres of diameter `d (1 +- spread)` (seeded uniform draw) on a jittered
-//! lattice filling the box to about 1.6 times the target depth, poured under gravity tilted
-//! by the slope (bed frame: x downhill, z normal to the floor) until the particles are at
-//! rest, levelled at the target depth (particles whose top is above it are removed, like a
-//! screeded bed), and settled again. A bed longer than its `tile_length` is made of
-//! copies of a shorter settled tile end to end ([`crate::bed_tiles`]); a bed with `wings`
-//! is that bed flanked by two copies of its interior ([`crate::bed_wings`]).
+//! lattice filling the box to twice the target depth, poured under gravity tilted by the
+//! slope (bed frame: x downhill, z normal to the floor) until the particles are at rest,
+//! levelled at the target depth (particles whose top is above it are removed, like a
+//! screeded bed), and settled again; every settling steps at [`SETTLING_STEP_FRACTION`] of
+//! the Rayleigh step, coarser than the replays' step. A bed longer than its `tile_length`
+//! is made of copies of a shorter settled tile end to end ([`crate::bed_tiles`]); a bed
+//! with `wings` is that bed flanked by two copies of its interior ([`crate::bed_wings`]).
 
 use std::path::PathBuf;
 
