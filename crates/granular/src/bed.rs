@@ -223,8 +223,13 @@ impl BedSpec {
 
     /// Time step, s.
     pub fn time_step(&self) -> f64 {
+        self.time_step_fraction * self.rayleigh_time_step()
+    }
+
+    /// Rayleigh step of the smallest particle, s: the unit of every DEM step.
+    fn rayleigh_time_step(&self) -> f64 {
         let r_min = 0.5 * self.particle_diameter * (1.0 - self.size_spread);
-        self.time_step_fraction * self.gravel().rayleigh_time_step(r_min)
+        self.gravel().rayleigh_time_step(r_min)
     }
 
     /// The settled bed a bed with wings is made from (this spec without them).
@@ -264,9 +269,10 @@ impl BedSpec {
     }
 
     /// Time step of pouring and settling the bed, s: [`SETTLING_STEP_FRACTION`] of the
-    /// Rayleigh step of the smallest particle (or the spec's own step, if coarser).
+    /// Rayleigh step of the smallest particle (never finer than [`Self::time_step`], since
+    /// no valid spec's fraction exceeds it).
     pub fn settling_time_step(&self) -> f64 {
-        self.time_step() * (SETTLING_STEP_FRACTION / self.time_step_fraction).max(1.0)
+        SETTLING_STEP_FRACTION * self.rayleigh_time_step()
     }
 
     /// A system of `particles` with this spec's laws and gravity, stepping at the settling
